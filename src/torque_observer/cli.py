@@ -1,0 +1,60 @@
+"""The single ``torque-observer`` entry point: one small module per subcommand.
+
+Each subcommand module provides ``add_arguments(parser)`` and ``run(args) -> int``. Only this
+module configures logging. Errors of the :class:`TorqueObserverError` tree print one line and exit
+1 (``--debug`` shows the traceback); other exit codes are the subcommand's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+
+from .errors import TorqueObserverError
+
+#: subcommand -> (module under torque_observer.commands, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "check-config": ("check_config", "validate a configuration file and print the effective one"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="torque-observer",
+        description="Wheel-torque observer from wheel speeds and bearing loads on CAN.",
+    )
+    parser.add_argument("--debug", action="store_true", help="debug logging and tracebacks")
+    parser.add_argument("-v", "--verbose", action="store_true", help="more log output")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        mod = importlib.import_module(f"torque_observer.commands.{module}")
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    level = logging.DEBUG if args.debug else logging.INFO if args.verbose else logging.WARNING
+    logging.basicConfig(
+        level=level, stream=sys.stderr, format="%(levelname)s %(name)s: %(message)s", force=True
+    )
+    try:
+        return int(args._run(args))
+    except TorqueObserverError as err:
+        if args.debug:
+            raise
+        msg = str(err)
+        print(f"torque-observer {args.command}: error: {msg}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,327 @@
+"""Configuration: YAML -> frozen dataclasses, validated in one pass with key paths.
+
+Every problem found is collected with its key path (``vehicle.mass``, ``tire.front.c2``, unknown
+keys too) and raised together as one :class:`~torque_observer.errors.ConfigError`, so a half-built
+configuration can never exist. Units are SI and written beside each field.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields, is_dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import ConfigError
+from .model import SURFACES, Burckhardt, VehicleModel
+
+DRIVETRAINS = ("awd", "fwd", "rwd")
+_MISSING = object()
+
+
+class Reader:
+    """Walks one mapping of the YAML tree, collecting errors with their key paths.
+
+    Other sections (the CAN mapping, the runtime) use it the same way: ``get`` each known key,
+    then ``finish`` to report the unknown ones.
+    """
+
+    def __init__(self, data: Any, path: str, errors: list[tuple[str, str]]) -> None:
+        self.path = path
+        self.errors = errors
+        self.seen: set[str] = set()
+        if data is None:
+            data = {}
+        if not isinstance(data, Mapping):
+            self.error("", f"must be a mapping, got {type(data).__name__}")
+            data = {}
+        self.data: Mapping[str, Any] = data
+
+    def key(self, name: str) -> str:
+        return f"{self.path}.{name}" if self.path else name
+
+    def error(self, name: str, message: str) -> None:
+        self.errors.append((self.key(name) if name else self.path, message))
+
+    def has(self, name: str) -> bool:
+        return name in self.data
+
+    def raw(self, name: str, default: Any = _MISSING) -> Any:
+        self.seen.add(name)
+        if name not in self.data:
+            if default is _MISSING:
+                self.error(name, "is required")
+                return None
+            return default
+        return self.data[name]
+
+    def sub(self, name: str, required: bool = False) -> Reader:
+        value = self.raw(name, _MISSING if required else None)
+        return Reader(value, self.key(name), self.errors)
+
+    def number(
+        self,
+        name: str,
+        default: Any = _MISSING,
+        *,
+        gt: float | None = None,
+        ge: float | None = None,
+        le: float | None = None,
+        lt: float | None = None,
+    ) -> float:
+        """A finite real number within the given bounds (NaN is returned after an error)."""
+        value = self.raw(name, default)
+        return self._check_number(name, value, gt=gt, ge=ge, le=le, lt=lt)
+
+    def _check_number(self, name: str, value: Any, **bounds: float | None) -> float:
+        if value is None:
+            return math.nan
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            self.error(name, f"must be a number, got {value!r}")
+            return math.nan
+        v = float(value)
+        if not math.isfinite(v):
+            self.error(name, f"must be finite, got {value!r}")
+            return math.nan
+        gt, ge, le, lt = bounds.get("gt"), bounds.get("ge"), bounds.get("le"), bounds.get("lt")
+        if gt is not None and not v > gt:
+            self.error(name, f"must be > {gt:g}, got {v:g}")
+        if ge is not None and not v >= ge:
+            self.error(name, f"must be >= {ge:g}, got {v:g}")
+        if lt is not None and not v < lt:
+            self.error(name, f"must be < {lt:g}, got {v:g}")
+        if le is not None and not v <= le:
+            self.error(name, f"must be <= {le:g}, got {v:g}")
+        return v
+
+    def numbers4(self, name: str, default: Any = _MISSING, **bounds: float) -> tuple[float, ...]:
+        """One number for all four wheels, or a list of four (FL, FR, RL, RR)."""
+        value = self.raw(name, default)
+        if isinstance(value, list | tuple):
+            if len(value) != 4:
+                self.error(name, f"must be one number or four (FL, FR, RL, RR), got {len(value)}")
+                return (math.nan,) * 4
+            return tuple(
+                self._check_number(f"{name}[{i}]", v, **bounds) for i, v in enumerate(value)
+            )
+        v = self._check_number(name, value, **bounds)
+        return (v,) * 4
+
+    def choice(self, name: str, options: tuple[str, ...], default: Any = _MISSING) -> str:
+        value = self.raw(name, default)
+        if value is None:
+            return ""
+        if not isinstance(value, str) or value not in options:
+            self.error(name, f"must be one of {', '.join(options)}; got {value!r}")
+            return ""
+        return value
+
+    def string(self, name: str, default: Any = _MISSING) -> str:
+        value = self.raw(name, default)
+        if value is None:
+            return ""
+        if not isinstance(value, str) or not value:
+            self.error(name, f"must be a non-empty string, got {value!r}")
+            return ""
+        return value
+
+    def boolean(self, name: str, default: Any = _MISSING) -> bool:
+        value = self.raw(name, default)
+        if value is None:
+            return False
+        if not isinstance(value, bool):
+            self.error(name, f"must be true or false, got {value!r}")
+            return False
+        return value
+
+    def finish(self) -> None:
+        """Report every key of this mapping that no ``get`` asked for."""
+        for name in self.data:
+            if name not in self.seen:
+                self.error(str(name), "unknown key")
+
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """The car, as the observer models it."""
+
+    mass: float  #: [kg]
+    wheel_inertia: tuple[float, float, float, float]  #: [kg m^2], FL, FR, RL, RR
+    free_radius: float  #: unloaded tyre radius R0 [m]
+    vertical_stiffness: float  #: tyre vertical stiffness kz [N/m]
+    drivetrain: str  #: awd | fwd | rwd: which wheels an engine can drive
+
+    @property
+    def driven(self) -> tuple[bool, bool, bool, bool]:
+        """Per wheel (FL, FR, RL, RR): can the powertrain drive it?"""
+        return {
+            "awd": (True, True, True, True),
+            "fwd": (True, True, False, False),
+            "rwd": (False, False, True, True),
+        }[self.drivetrain]
+
+
+@dataclass(frozen=True)
+class TireConfig:
+    """Tyre friction law per axle; ``surface`` is the preset name when one was used for both."""
+
+    front: Burckhardt
+    rear: Burckhardt
+    surface: str | None = None
+
+    @property
+    def per_wheel(self) -> tuple[Burckhardt, Burckhardt, Burckhardt, Burckhardt]:
+        return (self.front, self.front, self.rear, self.rear)
+
+
+@dataclass(frozen=True)
+class ObserverConfig:
+    """Tuning of the unknown-input observer."""
+
+    theta: float = 700.0  #: high-gain tuning [1/s] (double pole at -theta; seed: 700)
+    rate_hz: float = 100.0  #: daemon tick rate [Hz]
+    v_floor: float = 0.5  #: slip denominator floor [m/s] (keeps the model finite at standstill)
+    low_speed: float = 1.5  #: below this |vx| [m/s] estimates are flagged degraded
+    speed_feedback: float = 20.0  #: [1/s] pull of vx towards free-rolling undriven wheels
+    traction_threshold: float = 30.0  #: [N m] driven-axle torque above which undriven wheels roll free
+    max_gap: float = 0.5  #: [s] a longer gap between samples re-initialises the observer
+
+
+@dataclass(frozen=True)
+class Config:
+    """The whole configuration. Sections other issues add sit beside these three."""
+
+    vehicle: VehicleConfig
+    tire: TireConfig
+    observer: ObserverConfig = field(default_factory=ObserverConfig)
+    source: str | None = None
+
+    def model(self) -> VehicleModel:
+        """The seed's model parameterised by this configuration."""
+        return VehicleModel(
+            mass=self.vehicle.mass,
+            inertia=self.vehicle.wheel_inertia,
+            free_radius=self.vehicle.free_radius,
+            vertical_stiffness=self.vehicle.vertical_stiffness,
+            tires=self.tire.per_wheel,
+            v_floor=self.observer.v_floor,
+        )
+
+
+def _read_vehicle(r: Reader) -> VehicleConfig:
+    v = VehicleConfig(
+        mass=r.number("mass", gt=0, le=100_000),
+        wheel_inertia=r.numbers4("wheel_inertia", gt=0, le=100),  # type: ignore[arg-type]
+        free_radius=r.number("free_radius", gt=0.05, le=2.0),
+        vertical_stiffness=r.number("vertical_stiffness", gt=1_000, le=1e8),
+        drivetrain=r.choice("drivetrain", DRIVETRAINS),
+    )
+    r.finish()
+    return v
+
+
+def _read_burckhardt(r: Reader) -> Burckhardt | None:
+    """``surface: NAME`` or explicit ``c1, c2, c3`` (not both)."""
+    if r.has("surface"):
+        name = r.choice("surface", tuple(SURFACES))
+        for k in ("c1", "c2", "c3"):
+            if r.has(k):
+                r.raw(k)
+                r.error(k, "give either surface or c1/c2/c3, not both")
+        return SURFACES.get(name)
+    if any(r.has(k) for k in ("c1", "c2", "c3")):
+        return Burckhardt(
+            c1=r.number("c1", gt=0, le=5),
+            c2=r.number("c2", gt=0, le=5000),
+            c3=r.number("c3", ge=0, le=5),
+        )
+    return None
+
+
+def _read_tire(r: Reader) -> TireConfig:
+    if r.has("front") or r.has("rear"):
+        axles = {}
+        for axle in ("front", "rear"):
+            sub = r.sub(axle, required=True)
+            law = _read_burckhardt(sub)
+            if law is None and not any(p == sub.path for p, _ in r.errors):
+                sub.error("", "needs surface or c1, c2, c3")
+            sub.finish()
+            axles[axle] = law
+        for k in ("surface", "c1", "c2", "c3"):
+            if r.has(k):
+                r.raw(k)
+                r.error(k, "give per-axle laws (front/rear) or one law, not both")
+        r.finish()
+        nan = Burckhardt(math.nan, math.nan, math.nan)
+        return TireConfig(front=axles["front"] or nan, rear=axles["rear"] or nan)
+    law = _read_burckhardt(r)
+    if law is None:
+        r.error("", "needs surface (one of " + ", ".join(SURFACES) + ") or c1, c2, c3")
+        law = Burckhardt(math.nan, math.nan, math.nan)
+    surface = r.data.get("surface") if isinstance(r.data.get("surface"), str) else None
+    r.finish()
+    return TireConfig(front=law, rear=law, surface=surface)
+
+
+def _read_observer(r: Reader) -> ObserverConfig:
+    d = ObserverConfig()
+    o = ObserverConfig(
+        theta=r.number("theta", d.theta, ge=1.0, le=20_000),
+        rate_hz=r.number("rate_hz", d.rate_hz, ge=1.0, le=10_000),
+        v_floor=r.number("v_floor", d.v_floor, gt=0.01, le=10),
+        low_speed=r.number("low_speed", d.low_speed, ge=0, le=50),
+        speed_feedback=r.number("speed_feedback", d.speed_feedback, ge=0, le=1000),
+        traction_threshold=r.number("traction_threshold", d.traction_threshold, ge=0),
+        max_gap=r.number("max_gap", d.max_gap, gt=0, le=60),
+    )
+    r.finish()
+    return o
+
+
+#: Extra top-level sections: name -> reader(Reader) -> value. Other modules register theirs
+#: (e.g. the CAN mapping) so that one pass validates the whole file.
+SECTIONS: dict[str, Callable[[Reader], Any]] = {}
+
+
+def parse_config(data: Any, source: str | None = None) -> Config:
+    """Validate a parsed YAML tree; raise :class:`ConfigError` listing every problem."""
+    errors: list[tuple[str, str]] = []
+    root = Reader(data, "", errors)
+    vehicle = _read_vehicle(root.sub("vehicle", required=True))
+    tire = _read_tire(root.sub("tire", required=True))
+    observer = _read_observer(root.sub("observer"))
+    extra = {name: reader(root.sub(name)) for name, reader in SECTIONS.items()}
+    root.finish()
+    if errors:
+        raise ConfigError(errors, source)
+    return Config(vehicle=vehicle, tire=tire, observer=observer, source=source, **extra)
+
+
+def load_config(path: str | Path) -> Config:
+    """Load and validate a YAML configuration file."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError([("", f"cannot read: {err.strerror or err}")], str(p)) from err
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError([("", f"not valid YAML: {err}")], str(p)) from err
+    return parse_config(data, str(p))
+
+
+def to_dict(obj: Any) -> Any:
+    """A plain tree of the effective configuration (what ``check-config`` prints)."""
+    if is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_dict(getattr(obj, f.name)) for f in fields(obj) if f.name != "source"}
+    if isinstance(obj, tuple | list):
+        return [to_dict(v) for v in obj]
+    return obj
+
+
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "default.yaml"

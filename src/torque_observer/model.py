@@ -1,0 +1,158 @@
+"""The seed's 4-wheel longitudinal vehicle model (eqs. 1-7), pure maths.
+
+Conventions (written down once, tested in ``tests/test_model.py``):
+
+* Wheel order is always FL, FR, RL, RR (index 0..3; 0, 1 front axle; 2, 3 rear axle).
+* SI units: wheel speed ``omega`` [rad/s], vehicle speed ``vx`` [m/s], vertical load ``fz`` [N],
+  longitudinal tyre force ``fx`` [N], wheel torque ``torque`` [N m], radii [m].
+* Forward is positive. ``omega > 0`` is a wheel rolling forward, ``vx > 0`` the car moving
+  forward. A torque ``> 0`` drives the wheel forward (traction), ``< 0`` brakes it (while moving
+  forward). ``fx > 0`` pushes the car forward.
+* Slip is ``g = (omega * Rr - vx) / max(|vx|, v_floor)``: positive in traction (the wheel turns
+  faster than the car moves), negative in braking, -1 for a locked wheel. The seed's printed eq. 3
+  has the opposite sign, which contradicts its own text; see ``../shared/REFERENCE.md`` s.1.
+  The ``v_floor`` keeps the slip finite at standstill (the seed's model is singular at vx = 0).
+* The friction law is odd, ``mu(-g) = -mu(g)``, so braking gives a negative force.
+* Wheel equation (eq. 1/7): ``Iw domega/dt = torque - Rl fx``; chassis: ``M dvx/dt = sum fx``.
+
+Only the standard library is used here, on plain floats: one observer update touches four
+wheels, where numpy's per-call overhead would cost more than the arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+WHEELS: tuple[str, str, str, str] = ("FL", "FR", "RL", "RR")
+FRONT: tuple[int, int] = (0, 1)
+REAR: tuple[int, int] = (2, 3)
+
+#: Factor of the rolling radius (seed eq. 4, after Ellis): ``Rr = R0 - 0.28 Fz / kz``.
+ROLLING_RADIUS_FACTOR = 0.28
+
+
+@dataclass(frozen=True)
+class Burckhardt:
+    """Simplified Burckhardt friction law (seed eq. 6): ``mu(g) = c1 (1 - exp(-c2 g)) - c3 g``.
+
+    ``c1`` [-] is the asymptote, ``c2`` [-] the initial steepness, ``c3`` [-] the slope at large
+    slip. Extended to negative slip as an odd function.
+    """
+
+    c1: float
+    c2: float
+    c3: float
+
+    def mu(self, g: float) -> float:
+        """Friction coefficient at slip ``g`` (odd in ``g``)."""
+        return friction(g, self.c1, self.c2, self.c3)
+
+    def slope(self, g: float) -> float:
+        """``d mu / d g`` at slip ``g`` (even in ``g``); ``c1 c2 - c3`` at zero slip."""
+        return friction_slope(g, self.c1, self.c2, self.c3)
+
+    @property
+    def peak_slip(self) -> float:
+        """Slip magnitude where ``mu`` peaks (``inf`` if ``c3 == 0``: it never does)."""
+        if self.c3 <= 0.0:
+            return math.inf
+        return math.log(self.c1 * self.c2 / self.c3) / self.c2
+
+    @property
+    def peak_mu(self) -> float:
+        """The largest friction coefficient (at ``peak_slip``, or at slip 1 if that is earlier)."""
+        return self.mu(min(self.peak_slip, 1.0))
+
+
+#: Burckhardt presets (Kiencke & Nielsen after Burckhardt 1993; REFERENCE.md s.2).
+#: Dry and wet asphalt are seen in public code; the others are unverified in REFERENCE.md.
+SURFACES: dict[str, Burckhardt] = {
+    "dry_asphalt": Burckhardt(1.2801, 23.99, 0.52),
+    "wet_asphalt": Burckhardt(0.857, 33.822, 0.347),
+    "dry_concrete": Burckhardt(1.1973, 25.168, 0.5373),
+    "dry_cobblestone": Burckhardt(1.3713, 6.4565, 0.6691),
+    "wet_cobblestone": Burckhardt(0.4004, 33.708, 0.1204),
+    "snow": Burckhardt(0.1946, 94.129, 0.0646),
+    "ice": Burckhardt(0.05, 306.39, 0.0),
+}
+
+
+def friction(g: float, c1: float, c2: float, c3: float) -> float:
+    """Odd simplified Burckhardt law (eq. 6): ``sign(g) (c1 (1 - exp(-c2 |g|)) - c3 |g|)``."""
+    a = abs(g)
+    m = c1 * -math.expm1(-c2 * a) - c3 * a
+    return m if g >= 0.0 else -m
+
+
+def friction_slope(g: float, c1: float, c2: float, c3: float) -> float:
+    """Derivative of :func:`friction` with respect to slip (an even function)."""
+    return c1 * c2 * math.exp(-c2 * abs(g)) - c3
+
+
+def loaded_radius(r0: float, fz: float, kz: float) -> float:
+    """Loaded radius ``Rl = R0 - Fz / kz`` [m] (eq. 2): the lever arm of the tyre force."""
+    return r0 - fz / kz
+
+
+def rolling_radius(r0: float, fz: float, kz: float) -> float:
+    """Effective rolling radius ``Rr = R0 - 0.28 Fz / kz`` [m] (eq. 4, Ellis)."""
+    return r0 - ROLLING_RADIUS_FACTOR * fz / kz
+
+
+def slip(omega: float, rr: float, vx: float, v_floor: float) -> float:
+    """Longitudinal slip ``(omega Rr - vx) / max(|vx|, v_floor)`` (the corrected eq. 3).
+
+    Positive in traction, negative in braking, -1 for a locked wheel at ``|vx| >= v_floor``.
+    Valid when reversing too: all signs flip with the direction of travel.
+    """
+    return (omega * rr - vx) / max(abs(vx), v_floor)
+
+
+def slip_dvx(omega: float, rr: float, vx: float, v_floor: float) -> float:
+    """``d slip / d vx`` for :func:`slip` (negative wherever the car moves)."""
+    d = abs(vx)
+    if d <= v_floor:
+        return -1.0 / v_floor
+    return -1.0 / d - (omega * rr - vx) * math.copysign(1.0, vx) / (d * d)
+
+
+def tire_force(
+    omega: float, vx: float, fz: float, tire: Burckhardt, r0: float, kz: float, v_floor: float
+) -> float:
+    """Longitudinal tyre force ``Fx = mu(g) Fz`` [N] (eq. 5) of one wheel."""
+    g = slip(omega, rolling_radius(r0, fz, kz), vx, v_floor)
+    return friction(g, tire.c1, tire.c2, tire.c3) * fz
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """Parameters of the seed's model, per wheel where they can differ (order FL, FR, RL, RR).
+
+    ``mass`` [kg]; ``inertia`` [kg m^2]; ``free_radius`` R0 [m]; ``vertical_stiffness`` kz [N/m];
+    ``tires`` the Burckhardt law of each wheel; ``v_floor`` [m/s] the slip denominator floor.
+    """
+
+    mass: float
+    inertia: tuple[float, float, float, float]
+    free_radius: float
+    vertical_stiffness: float
+    tires: tuple[Burckhardt, Burckhardt, Burckhardt, Burckhardt]
+    v_floor: float = 0.5
+
+    def forces(self, omega: Sequence[float], vx: float, fz: Sequence[float]) -> list[float]:
+        """The four tyre forces [N] (eq. 5)."""
+        r0, kz, vf = self.free_radius, self.vertical_stiffness, self.v_floor
+        return [tire_force(omega[i], vx, fz[i], self.tires[i], r0, kz, vf) for i in range(4)]
+
+    def derivatives(
+        self, omega: Sequence[float], vx: float, fz: Sequence[float], torque: Sequence[float]
+    ) -> tuple[list[float], float]:
+        """Right-hand side of eq. 7: ``(domega/dt [rad/s^2] x4, dvx/dt [m/s^2])``."""
+        r0, kz = self.free_radius, self.vertical_stiffness
+        fx = self.forces(omega, vx, fz)
+        domega = [
+            (torque[i] - loaded_radius(r0, fz[i], kz) * fx[i]) / self.inertia[i] for i in range(4)
+        ]
+        return domega, sum(fx) / self.mass
