@@ -153,6 +153,9 @@ class VehicleConfig:
     free_radius: float  #: unloaded tyre radius R0 [m]
     vertical_stiffness: float  #: tyre vertical stiffness kz [N/m]
     drivetrain: str  #: awd | fwd | rwd: which wheels an engine can drive
+    drag_area: float = 0.0  #: aerodynamic Cd*A [m^2]; 0 neglects drag, as the seed does
+    air_density: float = 1.2  #: [kg/m^3]
+    rolling_resistance: float = 0.0  #: coefficient f_r [-]; 0 neglects it, as the seed does
 
     @property
     def driven(self) -> tuple[bool, bool, bool, bool]:
@@ -185,7 +188,8 @@ class ObserverConfig:
     rate_hz: float = 100.0  #: daemon tick rate [Hz]
     v_floor: float = 0.5  #: slip denominator floor [m/s] (keeps the model finite at standstill)
     low_speed: float = 1.5  #: below this |vx| [m/s] estimates are flagged degraded
-    speed_feedback: float = 20.0  #: [1/s] pull of vx towards free-rolling undriven wheels
+    speed_feedback: float = 10.0  #: [rad/s] bandwidth of vx/bias correction from free-rolling wheels
+    bias_decay: float = 0.3  #: [s] time constant of the driven-axle force bias outside free rolling
     traction_threshold: float = 30.0  #: [N m] driven-axle torque above which undriven wheels roll free
     max_gap: float = 0.5  #: [s] a longer gap between samples re-initialises the observer
 
@@ -208,6 +212,9 @@ class Config:
             vertical_stiffness=self.vehicle.vertical_stiffness,
             tires=self.tire.per_wheel,
             v_floor=self.observer.v_floor,
+            drag_area=self.vehicle.drag_area,
+            air_density=self.vehicle.air_density,
+            rolling_resistance=self.vehicle.rolling_resistance,
         )
 
 
@@ -218,6 +225,9 @@ def _read_vehicle(r: Reader) -> VehicleConfig:
         free_radius=r.number("free_radius", gt=0.05, le=2.0),
         vertical_stiffness=r.number("vertical_stiffness", gt=1_000, le=1e8),
         drivetrain=r.choice("drivetrain", DRIVETRAINS),
+        drag_area=r.number("drag_area", 0.0, ge=0, le=20),
+        air_density=r.number("air_density", 1.2, gt=0, le=5),
+        rolling_resistance=r.number("rolling_resistance", 0.0, ge=0, le=0.2),
     )
     r.finish()
     return v
@@ -274,7 +284,8 @@ def _read_observer(r: Reader) -> ObserverConfig:
         rate_hz=r.number("rate_hz", d.rate_hz, ge=1.0, le=10_000),
         v_floor=r.number("v_floor", d.v_floor, gt=0.01, le=10),
         low_speed=r.number("low_speed", d.low_speed, ge=0, le=50),
-        speed_feedback=r.number("speed_feedback", d.speed_feedback, ge=0, le=1000),
+        speed_feedback=r.number("speed_feedback", d.speed_feedback, ge=0, le=200),
+        bias_decay=r.number("bias_decay", d.bias_decay, gt=0, le=1000),
         traction_threshold=r.number("traction_threshold", d.traction_threshold, ge=0),
         max_gap=r.number("max_gap", d.max_gap, gt=0, le=60),
     )

@@ -14,6 +14,10 @@ Conventions (written down once, tested in ``tests/test_model.py``):
   The ``v_floor`` keeps the slip finite at standstill (the seed's model is singular at vx = 0).
 * The friction law is odd, ``mu(-g) = -mu(g)``, so braking gives a negative force.
 * Wheel equation (eq. 1/7): ``Iw domega/dt = torque - Rl fx``; chassis: ``M dvx/dt = sum fx``.
+  Optionally (both default to zero, the seed's choice) a rolling-resistance moment ``M_rr`` on
+  each wheel and an aerodynamic drag force on the chassis:
+  ``Iw domega/dt = torque - Rl fx - M_rr`` and ``M dvx/dt = sum fx - F_aero``.
+  ``torque`` is the resultant torque the powertrain and brakes apply to the wheel.
 
 Only the standard library is used here, on plain floats: one observer update touches four
 wheels, where numpy's per-call overhead would cost more than the arithmetic.
@@ -31,6 +35,8 @@ REAR: tuple[int, int] = (2, 3)
 
 #: Factor of the rolling radius (seed eq. 4, after Ellis): ``Rr = R0 - 0.28 Fz / kz``.
 ROLLING_RADIUS_FACTOR = 0.28
+#: Wheel speed [rad/s] over which the rolling-resistance moment changes sign (smoothly).
+ROLLING_RESISTANCE_OMEGA0 = 1.0
 
 
 @dataclass(frozen=True)
@@ -126,12 +132,26 @@ def tire_force(
     return friction(g, tire.c1, tire.c2, tire.c3) * fz
 
 
+def rolling_moment(omega: float, fz: float, rl: float, f_r: float) -> float:
+    """Rolling-resistance moment ``f_r Fz Rl tanh(omega / omega0)`` [N m], opposing rotation."""
+    if f_r == 0.0:
+        return 0.0
+    return f_r * fz * rl * math.tanh(omega / ROLLING_RESISTANCE_OMEGA0)
+
+
+def aero_drag(vx: float, drag_area: float, air_density: float) -> float:
+    """Aerodynamic drag ``0.5 rho CdA vx |vx|`` [N], positive when moving forward."""
+    return 0.5 * air_density * drag_area * vx * abs(vx)
+
+
 @dataclass(frozen=True)
 class VehicleModel:
     """Parameters of the seed's model, per wheel where they can differ (order FL, FR, RL, RR).
 
     ``mass`` [kg]; ``inertia`` [kg m^2]; ``free_radius`` R0 [m]; ``vertical_stiffness`` kz [N/m];
-    ``tires`` the Burckhardt law of each wheel; ``v_floor`` [m/s] the slip denominator floor.
+    ``tires`` the Burckhardt law of each wheel; ``v_floor`` [m/s] the slip denominator floor;
+    ``drag_area`` Cd*A [m^2], ``air_density`` [kg/m^3], ``rolling_resistance`` f_r [-] (zero in
+    the seed).
     """
 
     mass: float
@@ -140,6 +160,9 @@ class VehicleModel:
     vertical_stiffness: float
     tires: tuple[Burckhardt, Burckhardt, Burckhardt, Burckhardt]
     v_floor: float = 0.5
+    drag_area: float = 0.0
+    air_density: float = 1.2
+    rolling_resistance: float = 0.0
 
     def forces(self, omega: Sequence[float], vx: float, fz: Sequence[float]) -> list[float]:
         """The four tyre forces [N] (eq. 5)."""
@@ -150,9 +173,12 @@ class VehicleModel:
         self, omega: Sequence[float], vx: float, fz: Sequence[float], torque: Sequence[float]
     ) -> tuple[list[float], float]:
         """Right-hand side of eq. 7: ``(domega/dt [rad/s^2] x4, dvx/dt [m/s^2])``."""
-        r0, kz = self.free_radius, self.vertical_stiffness
+        r0, kz, f_r = self.free_radius, self.vertical_stiffness, self.rolling_resistance
         fx = self.forces(omega, vx, fz)
-        domega = [
-            (torque[i] - loaded_radius(r0, fz[i], kz) * fx[i]) / self.inertia[i] for i in range(4)
-        ]
-        return domega, sum(fx) / self.mass
+        domega = []
+        for i in range(4):
+            rl = loaded_radius(r0, fz[i], kz)
+            m_rr = rolling_moment(omega[i], fz[i], rl, f_r)
+            domega.append((torque[i] - rl * fx[i] - m_rr) / self.inertia[i])
+        drag = aero_drag(vx, self.drag_area, self.air_density)
+        return domega, (sum(fx) - drag) / self.mass
