@@ -21,3 +21,30 @@ observer:
   bias_decay: 0.3           # s, the driven-axle force bias fades with this outside free rolling
   traction_threshold: 30.0  # N m, driven-axle torque above which undriven wheels roll free
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer
+
+can:                        # the daemon: bus, DBC files, signal mapping (docs/daemon.md)
+  interface: socketcan      # python-can interface, passed explicitly to can.Bus; -i overrides
+  channel: vcan0            # -c overrides
+  # dbc: my_car.dbc         # input DBC, relative to this file (default: the project's dbc/torque_observer.dbc)
+  # output_dbc: ...         # DBC of the estimate frames (default: the project's)
+  receive_filters: auto     # kernel ID filters: auto (= on for socketcan), true, false
+  send: true                # false = listen only
+  inputs:
+    wheel_speeds:
+      message: WheelSpeeds
+      signals: [WheelSpeed_FL, WheelSpeed_FR, WheelSpeed_RL, WheelSpeed_RR]
+      unit: rad/s           # rad/s | rpm | km/h | m/s (km/h, m/s: divided by radius, default vehicle.free_radius)
+      timeout_cycles: 5     # stale after 5 x GenMsgCycleTime without a frame (cycle_time: s overrides the DBC)
+      e2e: false            # check the AUTOSAR E2E Profile 2 CRC and counter (e2e_data_id, e2e_max_delta)
+    wheel_loads:
+      message: WheelLoads
+      signals: [WheelLoad_FL, WheelLoad_FR, WheelLoad_RL, WheelLoad_RR]
+      unit: N               # N | kN | kg
+      timeout_cycles: 5
+      e2e: false
+    brake:                  # optional: "brake: null" when the car has no brake signal
+      message: BrakeStatus
+      signal: BrakePedalActive
+      threshold: 0.5        # pressed when the value exceeds this (e.g. a pressure in bar)
+      timeout_cycles: 5
+      e2e: false

@@ -15,6 +15,7 @@ from typing import Any
 
 import yaml
 
+from .canconfig import CanConfig, read_can
 from .errors import ConfigError
 from .model import SURFACES, Burckhardt, VehicleModel
 
@@ -201,6 +202,7 @@ class Config:
     vehicle: VehicleConfig
     tire: TireConfig
     observer: ObserverConfig = field(default_factory=ObserverConfig)
+    can: CanConfig = field(default_factory=CanConfig)  #: the daemon's bus and signal mapping
     source: str | None = None
 
     def model(self) -> VehicleModel:
@@ -295,7 +297,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
 
 #: Extra top-level sections: name -> reader(Reader) -> value. Other modules register theirs
 #: (e.g. the CAN mapping) so that one pass validates the whole file.
-SECTIONS: dict[str, Callable[[Reader], Any]] = {}
+SECTIONS: dict[str, Callable[[Reader], Any]] = {"can": read_can}
 
 
 def parse_config(data: Any, source: str | None = None) -> Config:

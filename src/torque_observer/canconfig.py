@@ -1,0 +1,176 @@
+"""The ``can:`` section of the configuration: bus, DBC files and the signal mapping.
+
+Validated in the same pass as the rest of the file (registered in ``config.SECTIONS``), so every
+error carries its key path (``can.inputs.wheel_speeds.unit``). Only the YAML's shape and types are
+checked here; whether the named messages and signals exist is checked against the DBC at daemon
+start-up (:func:`torque_observer.codec.resolve`), again with key paths.
+
+Units a wheel-speed signal may carry, and how they become the observer's rad/s:
+
+* ``rad/s``; ``rpm`` (x 2 pi / 60);
+* ``km/h`` and ``m/s``: a wheel *circumferential* speed as ABS units report it, divided by a fixed
+  radius ``radius`` [m] (default: ``vehicle.free_radius``). ABS units convert their tooth frequency
+  with one calibrated rolling radius, so use that calibration value when you know it.
+
+Wheel loads: ``N``, ``kN``, or ``kg`` (x 9.80665 m/s^2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .config import Reader
+
+WHEELS = ("FL", "FR", "RL", "RR")
+SPEED_UNITS = ("rad/s", "rpm", "km/h", "m/s")
+LOAD_UNITS = ("N", "kN", "kg")
+BRAKE_UNITS = ("",)
+#: The project's own DBC (inputs and outputs), used when ``can.dbc`` / ``can.output_dbc`` are unset.
+PROJECT_DBC = Path(__file__).resolve().parents[2] / "dbc" / "torque_observer.dbc"
+
+
+@dataclass(frozen=True)
+class InputConfig:
+    """Where one observer input comes from: one DBC message, one signal per wheel (or one)."""
+
+    message: str
+    signals: tuple[str, ...]  #: four (FL, FR, RL, RR) for speeds and loads, one for the brake
+    unit: str = ""
+    timeout_cycles: float = 5.0  #: the input is stale after this many cycle times without a frame
+    cycle_time: float | None = None  #: [s]; None = the DBC's GenMsgCycleTime
+    e2e: bool = False  #: check the AUTOSAR E2E Profile 2 CRC and counter of this message
+    e2e_data_id: int | None = None  #: None = the DBC's E2EDataID attribute
+    e2e_max_delta: int = 2  #: largest accepted counter step (2 = one lost frame tolerated)
+    radius: float | None = None  #: [m] for km/h, m/s wheel speeds; None = vehicle.free_radius
+    threshold: float = 0.5  #: brake only: pressed when the signal's value exceeds this
+
+
+def _default_speeds() -> InputConfig:
+    return InputConfig("WheelSpeeds", tuple(f"WheelSpeed_{w}" for w in WHEELS), "rad/s")
+
+
+def _default_loads() -> InputConfig:
+    return InputConfig("WheelLoads", tuple(f"WheelLoad_{w}" for w in WHEELS), "N")
+
+
+def _default_brake() -> InputConfig:
+    return InputConfig("BrakeStatus", ("BrakePedalActive",), "")
+
+
+@dataclass(frozen=True)
+class CanInputs:
+    """The observer's inputs; ``brake`` is optional."""
+
+    wheel_speeds: InputConfig = field(default_factory=_default_speeds)
+    wheel_loads: InputConfig = field(default_factory=_default_loads)
+    brake: InputConfig | None = field(default_factory=_default_brake)  #: None = no brake input
+
+
+@dataclass(frozen=True)
+class CanConfig:
+    """The bus, the DBCs and the signal mapping. ``-i`` / ``-c`` override interface and channel."""
+
+    interface: str = "socketcan"  #: python-can interface name, passed explicitly to can.Bus
+    channel: str = "vcan0"
+    dbc: str | None = None  #: input DBC; relative paths are relative to the config file
+    output_dbc: str | None = None  #: DBC of the estimate frames (the project's by default)
+    receive_filters: bool | None = None  #: kernel ID filters; None (auto) = on for socketcan
+    send: bool = True  #: false = listen only (estimates computed, nothing transmitted)
+    inputs: CanInputs = field(default_factory=CanInputs)
+
+
+def _read_input(
+    r: Reader, default: InputConfig, wheels: bool, units: tuple[str, ...]
+) -> InputConfig:
+    message = r.string("message", default.message)
+    if wheels:
+        raw = r.raw("signals", list(default.signals))
+        if not isinstance(raw, list) or len(raw) != 4:
+            r.error("signals", "must be a list of four signal names (FL, FR, RL, RR)")
+            signals: tuple[str, ...] = default.signals
+        else:
+            bad = [i for i, s in enumerate(raw) if not isinstance(s, str) or not s]
+            for i in bad:
+                r.error(f"signals[{i}]", f"must be a signal name, got {raw[i]!r}")
+            signals = tuple(str(s) for s in raw)
+    else:
+        signals = (r.string("signal", default.signals[0]),)
+    unit = r.choice("unit", units, default.unit) if len(units) > 1 else r.raw("unit", "") or ""
+    if len(units) == 1 and unit != "":
+        r.error("unit", "the brake input takes no unit")
+    cycle = r.raw("cycle_time", None)
+    cycle_time = None if cycle is None else r.number("cycle_time", gt=0, le=10)
+    data_id = r.raw("e2e_data_id", None)
+    if data_id is not None and (isinstance(data_id, bool) or not isinstance(data_id, int)
+                                or not 0 <= data_id <= 255):
+        r.error("e2e_data_id", f"must be an integer 0..255, got {data_id!r}")
+        data_id = None
+    max_delta = r.raw("e2e_max_delta", default.e2e_max_delta)
+    if isinstance(max_delta, bool) or not isinstance(max_delta, int) or not 1 <= max_delta <= 15:
+        r.error("e2e_max_delta", f"must be an integer 1..15, got {max_delta!r}")
+        max_delta = default.e2e_max_delta
+    radius = None
+    if wheels and units == SPEED_UNITS:
+        rad = r.raw("radius", None)
+        radius = None if rad is None else r.number("radius", gt=0.05, le=2.0)
+    threshold = default.threshold
+    if not wheels:
+        threshold = r.number("threshold", default.threshold)
+    cfg = InputConfig(
+        message=message,
+        signals=signals,
+        unit=str(unit),
+        timeout_cycles=r.number("timeout_cycles", default.timeout_cycles, ge=1, le=1000),
+        cycle_time=cycle_time,
+        e2e=r.boolean("e2e", False),
+        e2e_data_id=data_id,
+        e2e_max_delta=int(max_delta),
+        radius=radius,
+        threshold=threshold,
+    )
+    r.finish()
+    return cfg
+
+
+def _read_filters(r: Reader) -> bool | None:
+    value = r.raw("receive_filters", "auto")
+    if value == "auto" or isinstance(value, bool):
+        return None if value == "auto" else bool(value)
+    r.error("receive_filters", f"must be auto, true or false, got {value!r}")
+    return None
+
+
+def read_can(r: Reader) -> CanConfig:
+    """The ``can:`` section (every key optional; the defaults use the project's DBC)."""
+    d = CanConfig()
+    dbc = r.raw("dbc", None)
+    if dbc is not None and (not isinstance(dbc, str) or not dbc):
+        r.error("dbc", f"must be a file name, got {dbc!r}")
+        dbc = None
+    out = r.raw("output_dbc", None)
+    if out is not None and (not isinstance(out, str) or not out):
+        r.error("output_dbc", f"must be a file name, got {out!r}")
+        out = None
+    inputs = r.sub("inputs")
+    speeds = _read_input(inputs.sub("wheel_speeds"), _default_speeds(), True, SPEED_UNITS)
+    loads = _read_input(inputs.sub("wheel_loads"), _default_loads(), True, LOAD_UNITS)
+    brake: InputConfig | None = None
+    if not inputs.has("brake") or inputs.data.get("brake") is not None:
+        brake = _read_input(inputs.sub("brake"), _default_brake(), False, BRAKE_UNITS)
+    else:
+        inputs.raw("brake")
+    inputs.finish()
+    cfg = CanConfig(
+        interface=r.string("interface", d.interface),
+        channel=r.string("channel", d.channel),
+        dbc=dbc,
+        output_dbc=out,
+        receive_filters=_read_filters(r),
+        send=r.boolean("send", d.send),
+        inputs=CanInputs(speeds, loads, brake),
+    )
+    r.finish()
+    return cfg
