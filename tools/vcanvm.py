@@ -9,7 +9,7 @@ writable 9p share (the results directory, mounted at the same path inside the gu
 Usage::
 
     tools/vcan-vm -- CMD [ARG...]         # run CMD in the guest, exit with its exit code
-    tools/vcan-vm --pytest [PYTEST ARGS]  # run the project's pytest in the guest (junit xml in results)
+    tools/vcan-vm --pytest [PYTEST ARGS]  # the project's pytest in the guest (junit xml in results)
     tools/vcan-vm --check                 # say what is missing, fetch nothing
     tools/vcan-vm --fetch                 # fetch and cache everything, boot nothing
 
@@ -151,7 +151,7 @@ def resolve_kernel_package() -> str:
 
 
 def module_depends(ko: Path) -> list[str]:
-    """The ``depends=`` entry of a module's .modinfo (what `strings mod.ko | grep depends=` shows)."""
+    """The ``depends=`` entry of a module's .modinfo (what `strings x.ko | grep depends=` shows)."""
     data = ko.read_bytes()
     m = re.search(rb"(?:^|\x00)depends=([^\x00]*)\x00", data)
     if not m or not m.group(1):
