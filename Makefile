@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test test-host lint
+.PHONY: venv demo test test-host test-vm lint
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -16,7 +16,11 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/torque-observer demo
 
-test: test-host
+test: test-host test-vm
+
+# the real-SocketCAN tests, in a QEMU guest with vcan0 (tools/vcan-vm, docs/vm.md); one boot
+test-vm: $(STAMP)
+	tools/vcan-vm --venv $(VENV) --timeout 600 --pytest -m vcan tests/vcan
 
 test-host: $(STAMP)
 	$(PY) -m pytest -m "not vcan and not systemd"
