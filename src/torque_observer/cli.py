@@ -18,6 +18,9 @@ from .errors import TorqueObserverError
 #: subcommand -> (module under torque_observer.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "check-config": ("check_config", "validate a configuration file and print the effective one"),
+    "run": ("run", "the daemon: wheel speeds and loads in, estimates out, on a CAN bus"),
+    "replay": ("replay", "a recorded CAN log through the daemon, estimate frames out"),
+    "demo": ("demo", "the daemon against the simulator on an in-process bus, beside the truth"),
 }
 
 

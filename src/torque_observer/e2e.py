@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import enum
 
-from e2e import p02  # type: ignore[import-untyped]
+from e2e import p02
 
 COUNTER_MODULO = 16
 

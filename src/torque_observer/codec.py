@@ -1,0 +1,528 @@
+"""The DBC mapping: received frames -> SI input values, estimates -> protected output frames.
+
+The codec knows the DBCs and builds :class:`can.Message` objects; it never opens a bus and never
+reads a clock (times are arguments). Everything configured is resolved against the DBCs once, in
+:func:`resolve`, and every problem is reported with its configuration key path; at frame time a
+bad frame raises :class:`FrameError` with a reason the runtime counts.
+
+Wheel order is FL, FR, RL, RR everywhere. Inputs are converted to rad/s and N; outputs are N m, N
+and m/s, clamped to the DBC's range (a clamped or non-finite value makes its frame invalid and is
+sent as 0 if non-finite). Output frames carry AUTOSAR E2E Profile 2 (see :mod:`.e2e`).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, cast
+
+import can
+import cantools
+from cantools.database.can import Database
+from cantools.database.can import Message as DbcMessage
+
+from . import e2e
+from .canconfig import PROJECT_DBC, WHEELS, InputConfig
+from .config import Config
+from .errors import ConfigError, DbcError
+
+G = 9.80665  #: standard gravity [m/s^2], for loads given in kg
+SPEED_FACTORS = {"rad/s": 1.0, "rpm": 2.0 * math.pi / 60.0}
+LOAD_FACTORS = {"N": 1.0, "kN": 1000.0, "kg": G}
+#: Bit 30 in a kernel filter mask makes it match data frames only: the kernel's O(1) path
+#: for single-ID filters needs it (REFERENCE.md s.4).
+CAN_RTR_FLAG = 0x40000000
+
+#: The estimate messages this daemon sends, and the signals it fills in each.
+OUTPUT_SIGNALS: dict[str, tuple[str, ...]] = {
+    "WheelTorqueEstimate": (
+        "WheelTorqueEstimate_CRC", "WheelTorqueEstimate_Counter", "TorqueAxle", "TorqueValid",
+        "TorqueDegraded", "Torque_FL", "Torque_FR", "Torque_RL", "Torque_RR",
+    ),
+    "TireForceEstimate": (
+        "TireForceEstimate_CRC", "TireForceEstimate_Counter", "ForceAxle", "ForceValid",
+        "ForceDegraded", "Force_FL", "Force_FR", "Force_RL", "Force_RR",
+    ),
+    "VehicleSpeedEstimate": (
+        "VehicleSpeedEstimate_CRC", "VehicleSpeedEstimate_Counter", "SpeedValid",
+        "SpeedDegraded", "ObserverReset", "VehicleSpeed",
+    ),
+    "ObserverStatus": (
+        "ObserverStatus_CRC", "ObserverStatus_Counter", "StatusPage", "EstimatesValid", "BusUp",
+        "WheelSpeedsValid", "WheelLoadsValid", "BrakeStatusValid", "ObserverState",
+        "WheelSpeedsAge", "WheelLoadsAge", "BrakeStatusAge", "ResetCount", "OverrunCount",
+        "ErrorFrameCount", "UnknownIdCount", "DlcErrorCount", "RangeErrorCount", "E2EErrorCount",
+        "TxDropCount",
+    ),
+}
+
+
+class Drop(enum.Enum):
+    """Why a received frame was not used (each has a counter in ObserverStatus)."""
+
+    ERROR_FRAME = "error frame"
+    UNKNOWN_ID = "unknown id"
+    DLC = "wrong length"
+    RANGE = "out of range"
+    E2E = "e2e"
+
+
+class ObserverState(enum.IntEnum):
+    """ObserverStatus.ObserverState (the DBC's value table)."""
+
+    STARTING = 0
+    RUNNING = 1
+    DEGRADED = 2
+    INPUT_TIMEOUT = 3
+    INVALID_ESTIMATE = 4
+    BUS_DOWN = 5
+
+
+class FrameError(Exception):
+    """A received frame is unusable; ``reason`` says which counter it goes to."""
+
+    def __init__(self, reason: Drop, detail: str) -> None:
+        super().__init__(detail)
+        self.reason = reason
+
+
+def dbc_path(value: str | None, cfg: Config) -> Path:
+    """A configured DBC path: relative to the configuration file; None = the project's DBC."""
+    if value is None:
+        return PROJECT_DBC
+    p = Path(value)
+    if not p.is_absolute() and cfg.source:
+        p = Path(cfg.source).resolve().parent / p
+    return p
+
+
+def load_dbc(path: Path, key: str) -> Database:
+    """Load a DBC strictly (overlapping signals, bad lengths are errors)."""
+    try:
+        db = cantools.database.load_file(str(path), strict=True)
+    except FileNotFoundError as err:
+        raise DbcError(f"{key}: DBC file {path} not found") from err
+    except Exception as err:  # cantools raises a mix of its own, ValueError, and parse errors
+        raise DbcError(f"{key}: cannot load DBC {path}: {err}") from err
+    if not isinstance(db, Database):
+        raise DbcError(f"{key}: {path} is not a CAN database")
+    return db
+
+
+def _e2e_data_id(msg: DbcMessage) -> int | None:
+    attrs = msg.dbc.attributes if msg.dbc is not None else {}
+    prof = attrs.get("E2EProfile")
+    did = attrs.get("E2EDataID")
+    if did is None:
+        return None
+    if prof is not None and prof.value in (0, "None"):
+        return None
+    return int(did.value)
+
+
+@dataclass(frozen=True)
+class InputSpec:
+    """One configured input, resolved against the input DBC."""
+
+    name: str  #: wheel_speeds | wheel_loads | brake
+    key: str  #: its configuration key path, for messages
+    message: DbcMessage
+    signals: tuple[str, ...]
+    factor: float  #: DBC value x factor = SI value (rad/s, N; 1 for the brake)
+    limits: tuple[tuple[float, float], ...]  #: per signal: DBC (min, max), +-inf when unset
+    cycle_time: float  #: [s]
+    timeout: float  #: [s] stale after this long without an accepted frame
+    e2e_ids: bytes | None  #: Profile 2 DataIDList when E2E checking is on
+    e2e_max_delta: int
+    threshold: float
+
+    @property
+    def frame_id(self) -> int:
+        return int(self.message.frame_id)
+
+    def decode(self, data: bytes | bytearray) -> tuple[float, ...]:
+        """SI values of the configured signals, or :class:`FrameError`."""
+        msg = self.message
+        if len(data) != msg.length:
+            raise FrameError(Drop.DLC, f"{msg.name}: {len(data)} bytes, DBC says {msg.length}")
+        if self.e2e_ids is not None and not e2e.check_crc(data, self.e2e_ids):
+            raise FrameError(Drop.E2E, f"{msg.name}: E2E CRC mismatch")
+        try:
+            decoded = cast(dict[str, Any], msg.decode(bytes(data), decode_choices=False))
+        except Exception as err:  # cantools DecodeError and friends: a malformed payload
+            raise FrameError(Drop.DLC, f"{msg.name}: cannot decode: {err}") from err
+        out = []
+        for name, (lo, hi) in zip(self.signals, self.limits, strict=True):
+            value = decoded.get(name)
+            if not isinstance(value, int | float):
+                raise FrameError(Drop.DLC, f"{msg.name}.{name} missing from this frame")
+            v = float(value)
+            if not math.isfinite(v) or v < lo or v > hi:
+                raise FrameError(Drop.RANGE, f"{msg.name}.{name} = {v!r} outside [{lo}, {hi}]")
+            out.append(v * self.factor)
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class Mapping:
+    """Everything the runtime needs from the DBCs, resolved once at start-up."""
+
+    inputs: tuple[InputSpec, ...]  #: wheel_speeds, wheel_loads[, brake]
+    by_id: dict[tuple[int, bool], InputSpec]  #: (frame_id, is_extended) -> input
+    encoder: OutputEncoder | None
+
+    @property
+    def speeds(self) -> InputSpec:
+        return self.inputs[0]
+
+    @property
+    def loads(self) -> InputSpec:
+        return self.inputs[1]
+
+    @property
+    def brake(self) -> InputSpec | None:
+        return self.inputs[2] if len(self.inputs) > 2 else None
+
+    def can_filters(self) -> list[dict[str, Any]]:
+        """Kernel receive filters for exactly the input IDs (data frames only)."""
+        filters = []
+        for spec in self.inputs:
+            ext = bool(spec.message.is_extended_frame)
+            mask = (0x1FFFFFFF if ext else 0x7FF) | CAN_RTR_FLAG
+            filters.append({"can_id": spec.frame_id, "can_mask": mask, "extended": ext})
+        return filters
+
+
+def _resolve_input(
+    db: Database, dbc_name: Path, name: str, ic: InputConfig, cfg: Config,
+    errors: list[tuple[str, str]],
+) -> InputSpec | None:
+    key = f"can.inputs.{name}"
+    try:
+        msg = db.get_message_by_name(ic.message)
+    except KeyError:
+        known = ", ".join(sorted(m.name for m in db.messages)[:12])
+        errors.append((f"{key}.message", f"no message {ic.message!r} in {dbc_name} ({known})"))
+        return None
+    limits = []
+    for i, sig_name in enumerate(ic.signals):
+        skey = f"{key}.signals[{i}]" if name != "brake" else f"{key}.signal"
+        try:
+            sig = msg.get_signal_by_name(sig_name)
+        except KeyError:
+            errors.append((skey, f"no signal {sig_name!r} in message {msg.name} of {dbc_name}"))
+            limits.append((-math.inf, math.inf))
+            continue
+        lo = -math.inf if sig.minimum is None else float(sig.minimum)
+        hi = math.inf if sig.maximum is None else float(sig.maximum)
+        # tolerate the rounding of a scaled raw value at the limits
+        eps = 1e-9 * max(1.0, abs(lo), abs(hi))
+        limits.append((lo - eps, hi + eps))
+    if ic.cycle_time is not None:
+        cycle = ic.cycle_time
+    elif msg.cycle_time:
+        cycle = msg.cycle_time / 1000.0
+    else:
+        errors.append((f"{key}.cycle_time", f"{msg.name} has no GenMsgCycleTime in {dbc_name}: "
+                       "set cycle_time [s]"))
+        cycle = math.nan
+    if name == "wheel_speeds":
+        if ic.unit in SPEED_FACTORS:
+            factor = SPEED_FACTORS[ic.unit]
+        else:  # km/h or m/s of the wheel circumference over a fixed radius
+            radius = ic.radius if ic.radius is not None else cfg.vehicle.free_radius
+            factor = (1 / 3.6 if ic.unit == "km/h" else 1.0) / radius
+    elif name == "wheel_loads":
+        factor = LOAD_FACTORS[ic.unit]
+    else:
+        factor = 1.0
+    ids = None
+    if ic.e2e:
+        did = ic.e2e_data_id if ic.e2e_data_id is not None else _e2e_data_id(msg)
+        if did is None:
+            errors.append((f"{key}.e2e_data_id", f"{msg.name} has no E2EDataID attribute in "
+                           f"{dbc_name}: set e2e_data_id"))
+        elif msg.length < 2:
+            errors.append((f"{key}.e2e", f"{msg.name} is too short for E2E Profile 2"))
+        else:
+            ids = e2e.data_id_list(did)
+    return InputSpec(
+        name=name, key=key, message=msg, signals=ic.signals, factor=factor,
+        limits=tuple(limits), cycle_time=cycle, timeout=ic.timeout_cycles * cycle,
+        e2e_ids=ids, e2e_max_delta=ic.e2e_max_delta, threshold=ic.threshold,
+    )
+
+
+def resolve(cfg: Config, *, outputs: bool = True) -> Mapping:
+    """Resolve the ``can:`` section against the DBCs; :class:`ConfigError` lists every problem."""
+    c = cfg.can
+    in_path = dbc_path(c.dbc, cfg)
+    db = load_dbc(in_path, "can.dbc")
+    errors: list[tuple[str, str]] = []
+    named = [("wheel_speeds", c.inputs.wheel_speeds), ("wheel_loads", c.inputs.wheel_loads)]
+    if c.inputs.brake is not None:
+        named.append(("brake", c.inputs.brake))
+    specs = [_resolve_input(db, in_path, n, ic, cfg, errors) for n, ic in named]
+    by_id: dict[tuple[int, bool], InputSpec] = {}
+    for spec in specs:
+        if spec is None:
+            continue
+        k = (spec.frame_id, bool(spec.message.is_extended_frame))
+        if k in by_id:
+            errors.append((f"{spec.key}.message", f"{spec.message.name} also feeds "
+                           f"{by_id[k].key}: each input needs its own message"))
+        by_id[k] = spec
+    encoder = None
+    if outputs:
+        out_path = dbc_path(c.output_dbc, cfg)
+        out_db = db if out_path == in_path else load_dbc(out_path, "can.output_dbc")
+        try:
+            encoder = OutputEncoder(out_db, str(out_path))
+        except DbcError as err:
+            errors.append(("can.output_dbc", str(err)))
+        if encoder is not None:
+            for mid in encoder.frame_ids:
+                if any(k[0] == mid for k in by_id):
+                    errors.append(("can.output_dbc", f"output ID {mid:#x} is also an input"))
+    if errors:
+        raise ConfigError(errors, cfg.source)
+    good = tuple(s for s in specs if s is not None)
+    return Mapping(inputs=good, by_id=by_id, encoder=encoder)
+
+
+@dataclass
+class StatusValues:
+    """What ObserverStatus reports (counters are totals; the frame carries them mod 256)."""
+
+    estimates_valid: bool = False
+    bus_up: bool = True
+    speeds_fresh: bool = False
+    loads_fresh: bool = False
+    brake_fresh: bool = True
+    state: ObserverState = ObserverState.STARTING
+    speeds_age: float = math.inf  #: [s]
+    loads_age: float = math.inf
+    brake_age: float = math.inf
+    resets: int = 0
+    overruns: int = 0
+    error_frames: int = 0
+    unknown_ids: int = 0
+    dlc_errors: int = 0
+    range_errors: int = 0
+    e2e_errors: int = 0
+    tx_drops: int = 0
+
+
+@dataclass(frozen=True)
+class Published:
+    """The physical values one tick publishes (after clamping), with their validity."""
+
+    t: float
+    valid: bool
+    degraded: bool
+    reset: bool
+    speed: float
+    torque: tuple[float, float, float, float]
+    force: tuple[float, float, float, float]
+
+
+def _age_ms(age: float) -> int:
+    if not math.isfinite(age) or age >= 0.255:
+        return 255
+    return max(0, int(age * 1000.0))
+
+
+class OutputEncoder:
+    """Builds the E2E-protected estimate and status frames; holds the alive counters."""
+
+    def __init__(self, db: Database, name: str = "output DBC") -> None:
+        self.messages: dict[str, DbcMessage] = {}
+        self.ids: dict[str, bytes] = {}
+        problems = []
+        for mname, sigs in OUTPUT_SIGNALS.items():
+            try:
+                msg = db.get_message_by_name(mname)
+            except KeyError:
+                problems.append(f"no message {mname}")
+                continue
+            have = {s.name for s in msg.signals}
+            missing = [s for s in sigs if s not in have]
+            if missing:
+                problems.append(f"{mname} lacks {', '.join(missing)}")
+            did = _e2e_data_id(msg)
+            if did is None:
+                problems.append(f"{mname} has no E2EDataID attribute")
+                did = 0
+            self.messages[mname] = msg
+            self.ids[mname] = e2e.data_id_list(did)
+        if problems:
+            raise DbcError(f"{name}: " + "; ".join(problems))
+        self.counters = dict.fromkeys(self.messages, 0)
+        self._limits = {
+            (m.name, s.name): (
+                -math.inf if s.minimum is None else float(s.minimum),
+                math.inf if s.maximum is None else float(s.maximum),
+            )
+            for m in self.messages.values()
+            for s in m.signals
+        }
+
+    @property
+    def frame_ids(self) -> list[int]:
+        return [int(m.frame_id) for m in self.messages.values()]
+
+    def _clamp(self, mname: str, sname: str, value: float) -> tuple[float, bool]:
+        """(value within the DBC range, True if it was already finite and inside)."""
+        lo, hi = self._limits[(mname, sname)]
+        if not math.isfinite(value):
+            return 0.0, False
+        if value < lo:
+            return lo, False
+        if value > hi:
+            return hi, False
+        return value, True
+
+    def _frame(self, mname: str, values: dict[str, Any], t: float) -> can.Message:
+        msg = self.messages[mname]
+        counter = self.counters[mname]
+        self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
+        values[f"{mname}_CRC"] = 0
+        values[f"{mname}_Counter"] = counter
+        data = bytearray(msg.encode(values, scaling=True, padding=False, strict=False))
+        e2e.protect(data, self.ids[mname], counter)
+        return can.Message(
+            timestamp=t, arbitration_id=msg.frame_id, is_extended_id=msg.is_extended_frame,
+            dlc=msg.length, data=data,
+        )
+
+    def clamp_estimate(
+        self, t: float, valid: bool, degraded: bool, reset: bool, speed: float,
+        torque: Sequence[float], force: Sequence[float],
+    ) -> Published:
+        """Clamp to the DBC ranges; any clamped or non-finite value clears ``valid``."""
+        ok = valid
+        sp, fine = self._clamp("VehicleSpeedEstimate", "VehicleSpeed", float(speed))
+        ok = ok and fine
+        tq = []
+        fx = []
+        for i, w in enumerate(WHEELS):
+            v, fine = self._clamp("WheelTorqueEstimate", f"Torque_{w}", float(torque[i]))
+            tq.append(v)
+            ok = ok and fine
+            v, fine = self._clamp("TireForceEstimate", f"Force_{w}", float(force[i]))
+            fx.append(v)
+            ok = ok and fine
+        return Published(t, ok, degraded, reset, sp, tuple(tq), tuple(fx))  # type: ignore[arg-type]
+
+    def estimate_frames(self, p: Published) -> list[can.Message]:
+        """Torque front/rear, force front/rear and speed frames, timestamped ``p.t`` [s]."""
+        v, d = int(p.valid), int(p.degraded and p.valid)
+        frames = []
+        for axle, (a, b) in enumerate(((0, 1), (2, 3))):
+            frames.append(self._frame("WheelTorqueEstimate", {
+                "TorqueAxle": axle, "TorqueValid": v, "TorqueDegraded": d,
+                f"Torque_{WHEELS[a]}": p.torque[a], f"Torque_{WHEELS[b]}": p.torque[b],
+            }, p.t))
+        for axle, (a, b) in enumerate(((0, 1), (2, 3))):
+            frames.append(self._frame("TireForceEstimate", {
+                "ForceAxle": axle, "ForceValid": v, "ForceDegraded": d,
+                f"Force_{WHEELS[a]}": p.force[a], f"Force_{WHEELS[b]}": p.force[b],
+            }, p.t))
+        frames.append(self._frame("VehicleSpeedEstimate", {
+            "SpeedValid": v, "SpeedDegraded": d, "ObserverReset": int(p.reset),
+            "VehicleSpeed": p.speed,
+        }, p.t))
+        return frames
+
+    def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
+        """Both ObserverStatus pages, timestamped ``t`` [s]."""
+        common: dict[str, Any] = {"EstimatesValid": int(s.estimates_valid), "BusUp": int(s.bus_up)}
+        page0: dict[str, Any] = dict(common, StatusPage=0, WheelSpeedsValid=int(s.speeds_fresh),
+                     WheelLoadsValid=int(s.loads_fresh), BrakeStatusValid=int(s.brake_fresh),
+                     ObserverState=int(s.state), WheelSpeedsAge=_age_ms(s.speeds_age),
+                     WheelLoadsAge=_age_ms(s.loads_age), BrakeStatusAge=_age_ms(s.brake_age),
+                     ResetCount=s.resets % 256, OverrunCount=s.overruns % 256)
+        page1: dict[str, Any] = dict(common, StatusPage=1, ErrorFrameCount=s.error_frames % 256,
+                     UnknownIdCount=s.unknown_ids % 256, DlcErrorCount=s.dlc_errors % 256,
+                     RangeErrorCount=s.range_errors % 256, E2EErrorCount=s.e2e_errors % 256,
+                     TxDropCount=s.tx_drops % 256)
+        return [self._frame("ObserverStatus", page0, t), self._frame("ObserverStatus", page1, t)]
+
+
+class InputEncoder:
+    """Frames of the project DBC's input messages (tests, benchmarks, and the injector may use it).
+
+    Values are SI (rad/s, N); each message's E2E counter advances per frame and the CRC is filled
+    in when the message has an ``E2EDataID``.
+    """
+
+    def __init__(self, db: Database | None = None) -> None:
+        self.db = db if db is not None else load_dbc(PROJECT_DBC, "dbc")
+        self.counters: dict[str, int] = {}
+
+    def frame(self, name: str, values: dict[str, float | int], t: float = 0.0) -> can.Message:
+        msg = self.db.get_message_by_name(name)
+        values = dict(values)
+        did = _e2e_data_id(msg)
+        counter = self.counters.get(name, 0)
+        if did is not None:
+            values.setdefault(f"{name}_CRC", 0)
+            values.setdefault(f"{name}_Counter", counter)
+            self.counters[name] = (counter + 1) % e2e.COUNTER_MODULO
+        data = bytearray(msg.encode(values, scaling=True, strict=True))
+        if did is not None:
+            e2e.protect(data, e2e.data_id_list(did), int(values[f"{name}_Counter"]))
+        return can.Message(timestamp=t, arbitration_id=msg.frame_id, is_extended_id=False,
+                           dlc=msg.length, data=data)
+
+    def wheel_speeds(self, omega: Sequence[float], t: float = 0.0) -> can.Message:
+        return self.frame("WheelSpeeds", {f"WheelSpeed_{w}": float(omega[i])
+                                          for i, w in enumerate(WHEELS)}, t)
+
+    def wheel_loads(self, load: Sequence[float], t: float = 0.0) -> can.Message:
+        return self.frame("WheelLoads", {f"WheelLoad_{w}": float(load[i])
+                                         for i, w in enumerate(WHEELS)}, t)
+
+    def brake_status(self, pressed: bool, pressure: float = 0.0, t: float = 0.0) -> can.Message:
+        return self.frame("BrakeStatus", {"BrakePedalActive": int(pressed), "ABSActive": 0,
+                                          "BrakePressure": pressure}, t)
+
+
+def decode_estimates(db: Database, frames: Sequence[can.Message]) -> list[dict[str, Any]]:
+    """Merge decoded estimate frames into one row per VehicleSpeedEstimate frame.
+
+    Each row: ``time``, ``valid`` (all frames of the cycle valid), ``speed``, ``torque_FL`` ...
+    ``force_RR``, from the most recent frame of each kind. Used by tests and ``evaluate``.
+    """
+    rows = []
+    cur: dict[str, Any] = {}
+    valid: dict[str, bool] = {}
+    for m in frames:
+        try:
+            msg = db.get_message_by_frame_id(m.arbitration_id)
+        except KeyError:
+            continue
+        if msg.name not in ("WheelTorqueEstimate", "TireForceEstimate", "VehicleSpeedEstimate"):
+            continue
+        d = cast(dict[str, Any], msg.decode(bytes(m.data), decode_choices=False))
+        if msg.name == "WheelTorqueEstimate":
+            for w in WHEELS:
+                if f"Torque_{w}" in d:
+                    cur[f"torque_{w}"] = d[f"Torque_{w}"]
+            valid[f"t{d['TorqueAxle']}"] = bool(d["TorqueValid"])
+        elif msg.name == "TireForceEstimate":
+            for w in WHEELS:
+                if f"Force_{w}" in d:
+                    cur[f"force_{w}"] = d[f"Force_{w}"]
+            valid[f"f{d['ForceAxle']}"] = bool(d["ForceValid"])
+        else:
+            row = dict(cur)
+            row["time"] = m.timestamp
+            row["speed"] = d["VehicleSpeed"]
+            row["degraded"] = bool(d["SpeedDegraded"])
+            row["valid"] = bool(d["SpeedValid"]) and len(valid) == 4 and all(valid.values())
+            rows.append(row)
+    return rows

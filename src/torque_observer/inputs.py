@@ -1,0 +1,113 @@
+"""Received inputs: sample-and-hold with freshness, E2E counters, and the sample clock.
+
+No bus and no clock here: every time is an argument. ``arrival`` is when the runtime took the
+frame off the bus (``time.monotonic()`` live, the log's time in replay); freshness and timeouts
+are judged on that clock. A frame's own ``timestamp`` (the kernel's receive time on socketcan, in
+CLOCK_REALTIME, which NTP may step) is turned into the observer's sample time by
+:class:`SampleClock`, which keeps the kernel's precise spacing but re-anchors on jumps.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Any
+
+from .codec import Drop, FrameError, InputSpec
+from .e2e import CounterCheck, CounterStatus, counter_of
+
+
+class InputState:
+    """The latest accepted values of one input, when they arrived, and its counter check."""
+
+    def __init__(self, spec: InputSpec) -> None:
+        self.spec = spec
+        self.values: tuple[float, ...] | None = None
+        self.arrival: float | None = None  #: [s] on the arrival clock
+        self.accepted = 0
+        self.counter = CounterCheck(spec.e2e_max_delta) if spec.e2e_ids is not None else None
+
+    def age(self, now: float) -> float:
+        """[s] since the last accepted frame; +inf if none yet."""
+        return math.inf if self.arrival is None else max(0.0, now - self.arrival)
+
+    def fresh(self, now: float) -> bool:
+        return self.age(now) <= self.spec.timeout
+
+    def accept(self, data: bytes | bytearray, arrival: float) -> tuple[float, ...]:
+        """Decode and check a frame; on success hold its values. Raises :class:`FrameError`."""
+        values = self.spec.decode(data)
+        if self.counter is not None:
+            if not self.fresh(arrival):
+                self.counter.resync()  # after a timeout any counter starts a new sequence
+            status = self.counter.check(counter_of(data))
+            if status is not CounterStatus.OK:
+                raise FrameError(Drop.E2E, f"{self.spec.message.name}: counter {status.value}")
+        self.values = values
+        self.arrival = arrival
+        self.accepted += 1
+        return values
+
+
+class SampleClock:
+    """Frame timestamps -> sample times on the arrival clock, robust to clock steps.
+
+    ``t = timestamp - offset``; the offset is set on the first frame and re-anchored (counted in
+    ``jumps``) when the mapped time leaves the arrival time by more than ``tolerance`` seconds
+    or would not advance. Between steps the kernel's exact spacing is kept, which the observer
+    needs (it integrates between consecutive sample times). In replay arrival == timestamp, so
+    the offset stays 0 and the log's times pass through unchanged.
+    """
+
+    def __init__(self, tolerance: float = 0.5, min_step: float = 1e-4) -> None:
+        self.tolerance = tolerance
+        self.min_step = min_step
+        self.offset: float | None = None
+        self.last: float | None = None
+        self.jumps = 0
+
+    def __call__(self, timestamp: float, arrival: float) -> float:
+        if self.offset is None:
+            self.offset = timestamp - arrival
+        t = timestamp - self.offset
+        late = self.last is not None and t <= self.last
+        if abs(t - arrival) > self.tolerance or late:
+            self.jumps += 1
+            t = arrival
+            if self.last is not None and t <= self.last:
+                t = self.last + self.min_step
+            self.offset = timestamp - t
+        self.last = t
+        return t
+
+    def reset(self) -> None:
+        self.offset = None
+        self.last = None
+
+
+class RateLimitedLog:
+    """At most one message per key every ``interval`` seconds (of the caller's clock).
+
+    Suppressed messages are counted and the count is appended to the next one that gets through.
+    """
+
+    def __init__(self, logger: logging.Logger, interval: float = 10.0) -> None:
+        self.logger = logger
+        self.interval = interval
+        self._last: dict[str, float] = {}
+        self._suppressed: dict[str, int] = {}
+
+    def log(self, level: int, key: str, now: float, msg: str, *args: Any) -> None:
+        last = self._last.get(key)
+        if last is not None and now - last < self.interval:
+            self._suppressed[key] = self._suppressed.get(key, 0) + 1
+            return
+        self._last[key] = now
+        n = self._suppressed.pop(key, 0)
+        if n:
+            msg += " (%d more like this suppressed)"
+            args = (*args, n)
+        self.logger.log(level, msg, *args)
+
+    def warning(self, key: str, now: float, msg: str, *args: Any) -> None:
+        self.log(logging.WARNING, key, now, msg, *args)

@@ -1,0 +1,147 @@
+"""Replay: a recorded log through the daemon's own :class:`~torque_observer.runtime.Core`.
+
+The log's clock replaces the monotonic one: frames arrive at their timestamps, ticks fall at
+``t0 + k / rate_hz`` from the first frame's time ``t0``, and nothing sleeps. The same input
+therefore gives the same output byte for byte (for the formats whose writer adds no wall-clock
+header: ``.log``, ``.csv``, ``.blf``, ``.trc``; python-can's ``.asc`` writer stamps today's date
+into its header). Estimate frames already in the input (a log of a live daemon) are skipped, so
+they neither count as unknown IDs nor mix with the new estimates.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+import can
+
+from .canconfig import WHEELS
+from .codec import Published, resolve
+from .config import Config
+from .errors import TorqueObserverError
+from .runtime import Core
+
+CSV_COLUMNS = (
+    "time", "valid", "degraded", "reset", "speed",
+    *(f"torque_{w}" for w in WHEELS), *(f"force_{w}" for w in WHEELS),
+)
+
+
+class ReplayError(TorqueObserverError, OSError):
+    """The input log cannot be read or the output cannot be written."""
+
+
+@dataclass
+class ReplayResult:
+    frames_in: int = 0
+    frames_out: int = 0
+    ticks: int = 0
+    samples: int = 0
+    first: float = math.nan  #: [s] log time of the first frame
+    last: float = math.nan
+
+
+def csv_row(p: Published) -> list[str]:
+    return [f"{p.t:.6f}", str(int(p.valid)), str(int(p.degraded)), str(int(p.reset)),
+            f"{p.speed:.4f}", *(f"{v:.3f}" for v in p.torque), *(f"{v:.2f}" for v in p.force)]
+
+
+def run_replay(
+    cfg: Config,
+    messages: Iterable[can.Message],
+    emit: Callable[[can.Message], None],
+    *,
+    on_tick: Callable[[Core, Published], None] | None = None,
+    progress: Any = None,
+) -> ReplayResult:
+    """Drive a Core with ``messages`` on their own clock; ``emit`` each output frame."""
+    core = Core(cfg, resolve(cfg))
+    own = set(core.encoder.frame_ids) if core.encoder is not None else set()
+    period = core.period
+    res = ReplayResult()
+    t0: float | None = None
+    k = 0
+    last_t = -math.inf
+
+    def tick(t: float) -> None:
+        for frame in core.tick(t):
+            emit(frame)
+            res.frames_out += 1
+        if on_tick is not None and core.last is not None:
+            on_tick(core, core.last)
+        res.ticks += 1
+
+    for msg in messages:
+        ts = float(msg.timestamp)
+        if t0 is None:
+            t0 = res.first = ts
+        if ts < last_t:  # a log that steps back (concatenated captures): restart the tick grid
+            t0, k = ts, 0
+        last_t = ts
+        while t0 + k * period <= ts:
+            tick(t0 + k * period)
+            k += 1
+        res.frames_in += 1
+        if progress is not None:
+            progress.update(1)
+        if not msg.is_error_frame and msg.arbitration_id in own:
+            continue
+        core.on_frame(msg, ts)
+    if t0 is not None:
+        res.last = last_t
+        tick(t0 + k * period)  # one closing tick after the last frame
+    res.samples = core.samples
+    return res
+
+
+def replay_file(
+    cfg: Config, src: str | Path, out: str | Path, csv_path: str | Path | None = None,
+    *, show_progress: bool | None = None,
+) -> ReplayResult:
+    """Replay log file ``src`` into log file ``out`` (formats by suffix), optionally a CSV too."""
+    src, out = Path(src), Path(out)
+    if not src.exists():
+        raise ReplayError(f"input log {src} not found")
+    if show_progress is None:
+        show_progress = sys.stderr.isatty()
+    csv_file: TextIO | None = None
+    try:
+        reader = can.LogReader(str(src))
+        writer = can.Logger(str(out))
+    except (ValueError, OSError) as err:
+        raise ReplayError(f"cannot replay {src} -> {out}: {err}") from err
+    writer_csv = None
+    try:
+        if csv_path is not None:
+            csv_file = open(csv_path, "w", newline="", encoding="utf-8")  # noqa: SIM115
+            writer_csv = csv.writer(csv_file, lineterminator="\n")
+            writer_csv.writerow(CSV_COLUMNS)
+
+        def on_tick(core: Core, p: Published) -> None:
+            if writer_csv is not None:
+                writer_csv.writerow(csv_row(p))
+
+        progress = None
+        if show_progress:
+            from tqdm import tqdm
+
+            progress = tqdm(unit=" frames", unit_scale=True, desc=src.name, file=sys.stderr)
+        try:
+            with reader:
+                res = run_replay(cfg, reader, writer.on_message_received, on_tick=on_tick,
+                                 progress=progress)
+        finally:
+            if progress is not None:
+                progress.close()
+    except (OSError, ValueError) as err:
+        raise ReplayError(f"cannot replay {src} -> {out}: {err}") from err
+    finally:
+        writer.stop()
+        if csv_file is not None:
+            csv_file.close()
+    return res

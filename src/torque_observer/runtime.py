@@ -1,0 +1,412 @@
+"""The daemon: one loop that drains the bus, feeds the observer and ticks on absolute deadlines.
+
+Two layers, so that replay runs exactly the same logic:
+
+* :class:`Core` has no I/O and no clock. ``on_frame(msg, arrival)`` decodes and checks one frame
+  and feeds each new wheel-speed sample to the observer at that sample's time (REFERENCE.md s.2:
+  the observer must integrate between sample times, not tick times); ``tick(now)`` returns the
+  estimate frames to send (and, every status period, the ObserverStatus pages), marked invalid
+  when an input is older than its timeout, the bus is down, or a value is non-finite or clamped.
+* :class:`Runtime` owns the bus and the monotonic clock: it waits for frames until the next
+  deadline, drains the bus with ``recv(0)`` (single thread, no Notifier), ticks, sends, counts
+  overruns without drifting (``due += period``), feeds the systemd watchdog from the loop, and
+  applies the bus-fault policies of REFERENCE.md s.4: ENETDOWN -> keep going with invalid outputs
+  and recover; ENODEV/ENXIO -> :class:`~torque_observer.errors.BusError` (exit non-zero);
+  ENOBUFS or a full transmit queue -> drop that frame, count it, never block the tick.
+"""
+
+from __future__ import annotations
+
+import errno
+import logging
+import math
+import signal
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import can
+
+from .codec import (
+    Drop,
+    FrameError,
+    Mapping,
+    ObserverState,
+    Published,
+    StatusValues,
+)
+from .config import Config
+from .errors import BusError
+from .inputs import InputState, RateLimitedLog, SampleClock
+from .observer import Estimate, Observer
+from .sdnotify import Notifier
+
+log = logging.getLogger(__name__)
+
+#: errnos that mean the CAN device is gone for good: a new Bus (a restart) is needed.
+FATAL_ERRNOS = frozenset({errno.ENODEV, errno.ENXIO, errno.EBADF})
+#: At most this many frames per drain, so that a flood cannot starve the ticks.
+MAX_DRAIN = 5000
+#: [s] between STATUS= lines to systemd and between periodic log lines.
+STATUS_INTERVAL = 1.0
+
+
+def _errno_name(code: int | None) -> str:
+    return errno.errorcode.get(code, str(code)) if code is not None else "no errno"
+
+
+class Core:
+    """Inputs -> observer -> estimate frames, with every time passed in (seconds).
+
+    ``arrival`` and ``now`` share one clock: ``time.monotonic()`` live, the log's time in replay.
+    """
+
+    def __init__(self, cfg: Config, mapping: Mapping, observer: Observer | None = None) -> None:
+        self.cfg = cfg
+        self.mapping = mapping
+        self.encoder = mapping.encoder
+        self.observer = observer if observer is not None else Observer(cfg)
+        self.speeds = InputState(mapping.speeds)
+        self.loads = InputState(mapping.loads)
+        self.brake = InputState(mapping.brake) if mapping.brake is not None else None
+        self._by_id = {k: self._state_for(spec.name) for k, spec in mapping.by_id.items()}
+        self.clock = SampleClock()
+        self.period = 1.0 / cfg.observer.rate_hz
+        status_cycle = 0.1
+        if self.encoder is not None:
+            ct = self.encoder.messages["ObserverStatus"].cycle_time
+            status_cycle = ct / 1000.0 if ct else status_cycle
+        self.status_every = max(1, round(status_cycle / self.period))
+        self.stats = StatusValues()
+        self.estimate: Estimate | None = None
+        self.observer_errors = 0
+        self.samples = 0
+        self.ticks = 0
+        self.bus_up = True
+        self.last: Published | None = None
+        self._reset_pending = False
+        self._was_valid: bool | None = None
+        self.limited = RateLimitedLog(log)
+
+    def _state_for(self, name: str) -> InputState:
+        if name == "wheel_speeds":
+            return self.speeds
+        if name == "wheel_loads":
+            return self.loads
+        assert self.brake is not None
+        return self.brake
+
+    # -- receiving ------------------------------------------------------------------------
+
+    def on_frame(self, msg: can.Message, arrival: float) -> None:
+        """Take one received frame; bad frames are counted and logged at a rate limit."""
+        s = self.stats
+        if msg.is_error_frame:
+            s.error_frames += 1
+            self.limited.warning("errframe", arrival, "CAN error frame received (id %#x)",
+                                 msg.arbitration_id)
+            return
+        state = None if msg.is_remote_frame else self._by_id.get(
+            (msg.arbitration_id, bool(msg.is_extended_id)))
+        if state is None:
+            s.unknown_ids += 1
+            self.limited.log(logging.DEBUG, "unknown", arrival, "ignoring frame id %#x",
+                             msg.arbitration_id)
+            return
+        self.bus_up = True
+        try:
+            values = state.accept(msg.data, arrival)
+        except FrameError as err:
+            self._count_drop(err.reason)
+            self.limited.warning(f"drop-{err.reason.name}", arrival, "dropped frame: %s", err)
+            return
+        if state is self.speeds:
+            self._sample(self.clock(msg.timestamp, arrival), values, arrival)
+
+    def _count_drop(self, reason: Drop) -> None:
+        s = self.stats
+        if reason is Drop.DLC:
+            s.dlc_errors += 1
+        elif reason is Drop.RANGE:
+            s.range_errors += 1
+        elif reason is Drop.E2E:
+            s.e2e_errors += 1
+        elif reason is Drop.UNKNOWN_ID:
+            s.unknown_ids += 1
+        else:
+            s.error_frames += 1
+
+    def _sample(self, t: float, omega: tuple[float, ...], arrival: float) -> None:
+        if self.loads.values is None:
+            return  # nothing to pair the speeds with yet
+        brake: bool | None = None
+        if self.brake is not None and self.brake.values is not None and self.brake.fresh(arrival):
+            brake = self.brake.values[0] > self.brake.spec.threshold
+        try:
+            est = self.observer.update(t, omega, self.loads.values, brake)
+        except (ValueError, ArithmeticError) as err:
+            self.observer_errors += 1
+            self.limited.warning("observer", arrival, "observer rejected a sample: %s", err)
+            self.observer.reset()
+            self.estimate = None
+            return
+        self.samples += 1
+        if est.reset:
+            self._reset_pending = True
+        self.estimate = est
+
+    def on_bus_down(self, now: float) -> None:
+        self.bus_up = False
+        self.stats.bus_up = False
+
+    # -- publishing -----------------------------------------------------------------------
+
+    def inputs_fresh(self, now: float) -> bool:
+        return self.speeds.fresh(now) and self.loads.fresh(now)
+
+    def status(self, now: float) -> StatusValues:
+        """Refresh and return the status values at ``now``."""
+        s = self.stats
+        est = self.estimate
+        s.speeds_age, s.loads_age = self.speeds.age(now), self.loads.age(now)
+        s.speeds_fresh, s.loads_fresh = self.speeds.fresh(now), self.loads.fresh(now)
+        if self.brake is not None:
+            s.brake_age, s.brake_fresh = self.brake.age(now), self.brake.fresh(now)
+        else:
+            s.brake_age, s.brake_fresh = math.inf, True
+        s.resets = (est.resets if est is not None else 0) + self.observer_errors
+        s.estimates_valid = self.last is not None and self.last.valid
+        s.bus_up = s.bus_up and self.bus_up
+        ever = self.speeds.arrival is not None or self.loads.arrival is not None
+        if not self.bus_up:
+            s.state = ObserverState.BUS_DOWN
+        elif ever and not (s.speeds_fresh and s.loads_fresh):
+            s.state = ObserverState.INPUT_TIMEOUT
+        elif est is None:
+            s.state = ObserverState.STARTING
+        elif self.last is not None and not self.last.valid:
+            s.state = ObserverState.INVALID_ESTIMATE
+        elif est.degraded:
+            s.state = ObserverState.DEGRADED
+        else:
+            s.state = ObserverState.RUNNING
+        return s
+
+    def tick(self, now: float) -> list[can.Message]:
+        """The frames of the tick at ``now`` [s]: 5 estimate frames, plus 2 status pages."""
+        est = self.estimate
+        valid = est is not None and self.bus_up and self.inputs_fresh(now)
+        if est is None:
+            zero = (0.0, 0.0, 0.0, 0.0)
+            raw = (now, False, False, False, 0.0, zero, zero)
+        else:
+            raw = (now, valid, est.degraded, self._reset_pending, est.speed, est.torque, est.force)
+        self._reset_pending = False
+        frames: list[can.Message] = []
+        if self.encoder is not None:
+            pub = self.encoder.clamp_estimate(*raw)
+            frames = self.encoder.estimate_frames(pub)
+        else:
+            pub = Published(*raw)
+        self.last = pub
+        if pub.valid != self._was_valid:
+            level = logging.INFO if pub.valid else logging.WARNING
+            if self._was_valid is not None or not pub.valid:
+                log.log(level, "estimates %s: %s", "valid" if pub.valid else "invalid",
+                        self.describe_inputs(now))
+            self._was_valid = pub.valid
+        if self.ticks % self.status_every == 0:
+            st = self.status(now)
+            if self.encoder is not None:
+                frames.extend(self.encoder.status_frames(st, now))
+            st.bus_up = True  # BusUp reports a down-event once per status period
+        self.ticks += 1
+        return frames
+
+    def describe_inputs(self, now: float) -> str:
+        parts = []
+        for label, st in (("speeds", self.speeds), ("loads", self.loads), ("brake", self.brake)):
+            if st is None:
+                continue
+            age = st.age(now)
+            state = "never" if st.arrival is None else "ok" if st.fresh(now) else "STALE"
+            parts.append(f"{label} {state}"
+                         + ("" if not math.isfinite(age) else f" ({age * 1000:.0f} ms)"))
+        if not self.bus_up:
+            parts.append("bus DOWN")
+        return ", ".join(parts)
+
+    def status_line(self, now: float, overruns: int = 0) -> str:
+        """One human line for systemd's STATUS= and the log."""
+        s = self.status(now)
+        s.overruns = overruns
+        drops = s.dlc_errors + s.range_errors + s.e2e_errors + s.unknown_ids
+        return (f"{self.cfg.observer.rate_hz:g} Hz, {s.state.name.lower()}, "
+                f"{self.describe_inputs(now)}; drops {drops}, error frames {s.error_frames}, "
+                f"tx drops {s.tx_drops}, overruns {overruns}, resets {s.resets}")
+
+
+def open_bus(interface: str, channel: str, mapping: Mapping, filters: bool | None) -> can.BusABC:
+    """A python-can bus with interface and channel given explicitly (no can.rc, no env)."""
+    use_filters = (interface == "socketcan") if filters is None else filters
+    kwargs: dict[str, Any] = {"interface": interface, "channel": channel}
+    if use_filters:
+        kwargs["can_filters"] = mapping.can_filters()
+    try:
+        return can.Bus(**kwargs)
+    except (OSError, can.CanError, ValueError, ImportError) as err:
+        raise BusError(f"cannot open CAN {interface} channel {channel}: {err}") from err
+
+
+class Runtime:
+    """The live loop around a :class:`Core`: bus, monotonic clock, deadlines, sends, sd_notify."""
+
+    def __init__(
+        self,
+        core: Core,
+        bus: can.BusABC,
+        *,
+        channel: str = "",
+        notifier: Notifier | None = None,
+        send: bool = True,
+        clock: Callable[[], int] = time.monotonic_ns,
+        on_tick: Callable[[Core, float], None] | None = None,
+    ) -> None:
+        self.core = core
+        self.bus = bus
+        self.channel = channel or str(getattr(bus, "channel_info", "")) or "the CAN bus"
+        self.notifier = notifier if notifier is not None else Notifier({})
+        self.send_enabled = send
+        self.clock = clock
+        self.on_tick = on_tick
+        self.period_ns = max(1, round(1e9 / core.cfg.observer.rate_hz))
+        self.overruns = 0
+        self.sent = 0
+        self.stop_event = threading.Event()
+        self.ready = False
+        self.limited = RateLimitedLog(log)
+
+    # -- bus I/O with the fault policies ------------------------------------------------------
+
+    def _fatal(self, err: can.CanError, what: str) -> BusError:
+        code = getattr(err, "error_code", None)
+        return BusError(f"the CAN interface {self.channel} is gone ({_errno_name(code)} on "
+                        f"{what}): {err}; exiting so that it can be reopened")
+
+    def _recv(self, timeout: float, now: float) -> can.Message | None:
+        try:
+            return self.bus.recv(timeout)
+        except can.CanOperationError as err:
+            code = err.error_code
+            if code in FATAL_ERRNOS:
+                raise self._fatal(err, "receive") from err
+            if code == errno.ENETDOWN:
+                self.core.on_bus_down(now)
+                self.limited.warning("down", now, "the CAN interface %s appears to be down "
+                                     "(ENETDOWN); outputs invalid until it is back", self.channel)
+            else:
+                self.limited.warning("recv", now, "receive error on %s: %s", self.channel, err)
+            time.sleep(min(max(timeout, 0.0), 0.01))  # never spin on a failing socket
+            return None
+
+    def _send(self, frame: can.Message, now: float) -> None:
+        try:
+            self.bus.send(frame, timeout=None)
+        except can.CanOperationError as err:
+            code = err.error_code
+            self.core.stats.tx_drops += 1
+            if code in FATAL_ERRNOS:
+                raise self._fatal(err, "send") from err
+            if code == errno.ENETDOWN:
+                self.core.on_bus_down(now)
+                self.limited.warning("down", now, "the CAN interface %s appears to be down "
+                                     "(ENETDOWN); outputs invalid until it is back", self.channel)
+            else:  # ENOBUFS, full transmit queue: drop this sample, never block the tick
+                self.limited.warning("tx", now, "estimate frame %#x dropped: %s",
+                                     frame.arbitration_id, err)
+            return
+        except can.CanError as err:
+            self.core.stats.tx_drops += 1
+            self.limited.warning("tx", now, "estimate frame %#x dropped: %s",
+                                 frame.arbitration_id, err)
+            return
+        self.sent += 1
+        if not self.core.bus_up:
+            log.info("the CAN interface %s is back", self.channel)
+            self.core.bus_up = True
+
+    def _drain(self, now: float) -> None:
+        for _ in range(MAX_DRAIN):
+            msg = self._recv(0.0, now)
+            if msg is None:
+                return
+            self.core.on_frame(msg, self.clock() / 1e9)
+
+    # -- the loop -------------------------------------------------------------------------
+
+    def stop(self, *_: Any) -> None:
+        """Ask the loop to end after the current iteration (signal-handler safe)."""
+        self.stop_event.set()
+
+    def run(self, duration: float | None = None) -> int:
+        """Run until :meth:`stop` (or ``duration`` seconds); returns 0. Raises BusError."""
+        core, clock, period = self.core, self.clock, self.period_ns
+        start = clock()
+        end = None if duration is None else start + int(duration * 1e9)
+        due = start
+        wd_interval = self.notifier.watchdog_interval
+        next_wd = start
+        next_status = start + int(STATUS_INTERVAL * 1e9)
+        while not self.stop_event.is_set():
+            now = clock()
+            if end is not None and now >= end:
+                break
+            if now < due:
+                wait = (due - now) / 1e9
+                msg = self._recv(wait, now / 1e9)
+                if msg is not None:
+                    core.on_frame(msg, clock() / 1e9)
+                continue
+            self._drain(now / 1e9)
+            t = clock() / 1e9
+            frames = core.tick(t)
+            core.stats.overruns = self.overruns
+            if self.send_enabled:
+                for frame in frames:
+                    self._send(frame, t)
+            if self.on_tick is not None:
+                self.on_tick(core, t)
+            after = clock()
+            if not self.ready:
+                self.ready = True
+                self.notifier.ready(core.status_line(t, self.overruns))
+                log.info("running at %g Hz on %s", core.cfg.observer.rate_hz, self.channel)
+            if wd_interval is not None and after >= next_wd:
+                self.notifier.watchdog()
+                next_wd = after + int(wd_interval * 1e9)
+            if after >= next_status:
+                line = core.status_line(t, self.overruns)
+                self.notifier.status(line)
+                log.debug("%s", line)
+                next_status += int(STATUS_INTERVAL * 1e9)
+            due += period
+            if after >= due:  # missed one or more deadlines: count them, keep the phase
+                missed = (after - due) // period + 1
+                self.overruns += int(missed)
+                due += int(missed) * period
+        return 0
+
+
+def install_signal_handlers(stop: Callable[..., None]) -> dict[int, Any]:
+    """SIGTERM and SIGINT end the loop cleanly; returns the previous handlers."""
+    previous: dict[int, Any] = {}
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        previous[sig] = signal.signal(sig, stop)
+    return previous
+
+
+def restore_signal_handlers(previous: dict[int, Any]) -> None:
+    for sig, handler in previous.items():
+        signal.signal(sig, handler)
+
