@@ -1,0 +1,347 @@
+"""The traffic injector: simulator -> sensors -> DBC-encoded frames -> a bus or a log, + truth.
+
+>>> from torque_observer.sim import load_scenario
+>>> from torque_observer.inject import generate, write_log, write_truth_csv
+>>> traffic = generate(load_scenario("nominal-braking"))        # doctest: +SKIP
+>>> write_log(traffic, "nominal.log"); write_truth_csv(traffic, "truth.csv")  # doctest: +SKIP
+
+Input frames (``WheelSpeeds``, ``WheelLoads`` and ``BrakeStatus`` when the DBC has it) are encoded
+with cantools from ``dbc/torque_observer.dbc`` at the DBC's ``GenMsgCycleTime`` (a scenario may
+override it), values clamped to each signal's range and rounded to its resolution; messages with
+the DBC attribute ``E2EProfile = P02`` get their alive counter and AUTOSAR E2E Profile 2 CRC
+(``autosar-e2e``). A frame's sensor values are sampled at its timestamp minus the configured
+latency. Timestamps are simulation time in seconds from 0.0.
+
+Only :func:`send_realtime` touches a bus and a clock; everything else is a pure function of the
+scenario and the seed (the same inputs give byte-identical logs).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import math
+import statistics
+import threading
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import can
+import cantools
+import numpy as np
+from e2e.p02 import e2e_p02_protect
+
+from .errors import DbcError, ScenarioError
+from .model import WHEELS
+from .sim.scenario import Scenario
+from .sim.sensors import measure_brake, measure_loads, measure_wheel_speeds
+from .sim.vehicle import SimResult, simulate
+
+log = logging.getLogger(__name__)
+
+DEFAULT_DBC = Path(__file__).resolve().parents[2] / "dbc" / "torque_observer.dbc"
+
+#: The truth CSV's required columns, in order (``brake`` follows them).
+TRUTH_COLUMNS: tuple[str, ...] = (
+    "time", "vx",
+    *(f"omega_{w}" for w in WHEELS), *(f"load_{w}" for w in WHEELS),
+    *(f"torque_{w}" for w in WHEELS), *(f"force_{w}" for w in WHEELS),
+)
+#: Per-message phase offsets inside a cycle [s] so the inputs do not all share one instant.
+_PHASE = {"WheelSpeeds": 0.0, "WheelLoads": 0.0003, "BrakeStatus": 0.0006}
+
+
+@dataclass
+class Traffic:
+    """A generated run: the frames, the truth table and the sensor samples behind the frames.
+
+    ``messages``: sorted :class:`can.Message` list (timestamps in s from 0.0, 11-bit IDs).
+    ``truth``: column name -> array at ``truth_rate`` (see :data:`TRUTH_COLUMNS`, plus ``brake``).
+    ``samples``: message name -> dict of arrays (``frame_time``, ``sample_time``, ``sent`` and the
+    physical signal values before quantisation) for evaluation and tests.
+    """
+
+    scenario: Scenario
+    seed: int
+    messages: list[can.Message]
+    truth: dict[str, np.ndarray]
+    duration: float
+    sim: SimResult
+    samples: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    cycle_times: dict[str, float] = field(default_factory=dict)
+
+
+def _data_id_list(data_id: int) -> bytes:
+    # DataIDList[i] = E2EDataID + i (the DBC's comment)
+    return bytes((data_id + i) & 0xFF for i in range(16))
+
+
+class _Encoder:
+    """One DBC message: clamp, round, encode, and protect (counter + Profile 2 CRC)."""
+
+    def __init__(self, msg: Any) -> None:
+        self.msg = msg
+        self.signals = {s.name: s for s in msg.signals}
+        attrs = msg.dbc.attributes if msg.dbc is not None else {}
+        prof = attrs.get("E2EProfile")
+        self.e2e = prof is not None and prof.value in (1, "P02")
+        self.data_ids = _data_id_list(int(attrs["E2EDataID"].value)) if self.e2e else b""
+        self.crc = next((n for n in self.signals if n.endswith("_CRC")), None)
+        self.counter_name = next((n for n in self.signals if n.endswith("_Counter")), None)
+        self.counter = 0
+
+    def encode(self, values: Mapping[str, float]) -> bytes:
+        out: dict[str, float] = {}
+        for name, sig in self.signals.items():
+            if name in (self.crc, self.counter_name):
+                continue
+            v = float(values[name])
+            lo = sig.minimum if sig.minimum is not None else -math.inf
+            hi = sig.maximum if sig.maximum is not None else math.inf
+            v = min(max(v, lo), hi)
+            out[name] = round((v - sig.offset) / sig.scale) * sig.scale + sig.offset
+        if self.counter_name is not None:
+            out[self.counter_name] = self.counter
+            self.counter = (self.counter + 1) % 16
+        if self.crc is not None:
+            out[self.crc] = 0
+        data = bytearray(self.msg.encode(out, scaling=True, strict=True))
+        if self.e2e:
+            e2e_p02_protect(data, self.data_ids, length=len(data), increment_counter=False)
+        return bytes(data)
+
+
+def _schedule(
+    duration: float, period: float, phase: float, timing: Any, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frame timestamps and the sent mask for one message."""
+    n = math.floor((duration - phase) / period + 1e-9) + 1
+    t = phase + period * np.arange(max(n, 0))
+    jit_rng, drop_rng = rng.spawn(2)
+    if timing.enabled and timing.jitter > 0:
+        t = t + np.clip(jit_rng.normal(0.0, timing.jitter, len(t)), -period / 4, period / 4)
+    t = np.clip(t, timing.latency, None)
+    if timing.enabled and timing.drop_rate > 0:
+        sent = drop_rng.random(len(t)) >= timing.drop_rate
+    else:
+        sent = np.ones(len(t), dtype=bool)
+    return t, sent
+
+
+def generate(sc: Scenario, seed: int | None = None, *, dbc: str | Path | None = None) -> Traffic:
+    """Run the scenario's simulation and encode its input traffic. ``seed`` None: the scenario's."""
+    seed = sc.seed if seed is None else int(seed)
+    if seed < 0:
+        raise ScenarioError(f"seed must be >= 0, got {seed}")
+    dbc_path = Path(dbc) if dbc is not None else DEFAULT_DBC
+    try:
+        db = cantools.database.load_file(str(dbc_path), strict=True)
+    except (OSError, cantools.database.UnsupportedDatabaseFormatError) as err:
+        raise DbcError(f"cannot load the DBC {dbc_path}: {err}") from err
+    if not isinstance(db, cantools.database.can.Database):
+        raise DbcError(f"{dbc_path} is not a CAN database")
+    names = [n for n in ("WheelSpeeds", "WheelLoads", "BrakeStatus")
+             if n in {m.name for m in db.messages}]
+    for required in ("WheelSpeeds", "WheelLoads"):
+        if required not in names:
+            raise DbcError(f"{dbc_path}: the DBC has no {required} message")
+
+    sim = simulate(sc.vehicle, sc.driver_model(), sc.duration, sc.initial_speed)
+    ss = np.random.SeedSequence(seed)
+    rng_ws, rng_load, rng_frames = (np.random.default_rng(s) for s in ss.spawn(3))
+    frame_rngs = dict(zip(("WheelSpeeds", "WheelLoads", "BrakeStatus"), rng_frames.spawn(3),
+                          strict=True))
+    timing = sc.sensors.frames
+    overrides = dict(timing.cycle_times)
+    unknown = sorted(set(overrides) - set(names))
+    if unknown:
+        raise ScenarioError(f"sensors.frames.cycle_times: unknown input message(s) {unknown}")
+
+    frames: list[tuple[float, int, bytes]] = []
+    samples: dict[str, dict[str, np.ndarray]] = {}
+    cycle_times: dict[str, float] = {}
+    latency = timing.latency
+    for name in names:
+        msg = db.get_message_by_name(name)
+        period = overrides.get(name) or (msg.cycle_time or 0) / 1000.0
+        if period <= 0:
+            raise DbcError(f"{dbc_path}: {name} has no GenMsgCycleTime; set "
+                           f"sensors.frames.cycle_times.{name} in the scenario")
+        cycle_times[name] = period
+        ft, sent = _schedule(sc.duration, period, latency + _PHASE[name], timing, frame_rngs[name])
+        st = np.clip(ft - latency, 0.0, sc.duration)
+        values: dict[str, np.ndarray] = {}
+        if name == "WheelSpeeds":
+            ws = measure_wheel_speeds(sim, st, sc.sensors.wheel_speed, rng_ws)
+            for w in range(4):
+                values[f"WheelSpeed_{WHEELS[w]}"] = ws[:, w]
+        elif name == "WheelLoads":
+            ld = measure_loads(sim, st, sc.sensors.load, rng_load)
+            for w in range(4):
+                values[f"WheelLoad_{WHEELS[w]}"] = ld[:, w]
+        else:
+            pedal, pressure = measure_brake(sim, st, sc.vehicle.brakes.pedal_preload)
+            values = {"BrakePedalActive": pedal, "ABSActive": np.zeros(len(st)),
+                      "BrakePressure": pressure}
+        enc = _Encoder(msg)
+        missing = [s for s in enc.signals if s not in values
+                   and s not in (enc.crc, enc.counter_name)]
+        if missing:
+            raise DbcError(f"{dbc_path}: {name} has signals the injector cannot fill: {missing}")
+        for k in range(len(ft)):
+            data = enc.encode({s: v[k] for s, v in values.items()})
+            if sent[k]:
+                frames.append((float(ft[k]), msg.frame_id, data))
+        samples[name] = {"frame_time": ft, "sample_time": st, "sent": sent, **values}
+
+    frames.sort(key=lambda f: (f[0], f[1]))
+    messages = [
+        can.Message(timestamp=t, arbitration_id=fid, is_extended_id=False, data=data)
+        for t, fid, data in frames
+    ]
+    return Traffic(
+        scenario=sc, seed=seed, messages=messages, truth=_truth(sim, sc.truth_rate),
+        duration=sc.duration, sim=sim, samples=samples, cycle_times=cycle_times,
+    )
+
+
+def _truth(sim: SimResult, rate: float) -> dict[str, np.ndarray]:
+    step = max(1, round((1.0 / rate) / (sim.time[1] - sim.time[0]))) if len(sim.time) > 1 else 1
+    sl = slice(None, None, step)
+    truth: dict[str, np.ndarray] = {"time": np.round(sim.time[sl], 9), "vx": sim.vx[sl]}
+    for key, arr in (("omega", sim.omega), ("load", sim.load), ("torque", sim.torque),
+                     ("force", sim.force)):
+        for w in range(4):
+            truth[f"{key}_{WHEELS[w]}"] = arr[sl, w]
+    truth["brake"] = sim.brake[sl]
+    return truth
+
+
+def write_truth_csv(traffic: Traffic, path: str | Path) -> None:
+    """The truth table as CSV: :data:`TRUTH_COLUMNS` then ``brake``, SI units, one row a sample."""
+    cols = [*TRUTH_COLUMNS, "brake"]
+    data = np.column_stack([traffic.truth[c] for c in cols])
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for row in data:
+        w.writerow([f"{row[0]:.6f}", *(f"{v:.9g}" for v in row[1:-1]), f"{int(row[-1])}"])
+    Path(path).write_text(buf.getvalue(), encoding="utf-8")
+
+
+def write_log(traffic: Traffic, path: str | Path, start_time: float = 0.0) -> None:
+    """Write the frames to a python-can log (format by suffix: .log, .asc, .blf, .csv, .trc ...)."""
+    try:
+        logger = can.Logger(str(path))
+    except ValueError as err:
+        raise ScenarioError(f"cannot write {path}: {err}") from err
+    try:
+        for m in traffic.messages:
+            logger.on_message_received(can.Message(
+                timestamp=start_time + m.timestamp, arbitration_id=m.arbitration_id,
+                is_extended_id=False, dlc=m.dlc, data=m.data, channel=m.channel,
+            ))
+    finally:
+        logger.stop()
+
+
+@dataclass
+class SendStats:
+    """Outcome of :func:`send_realtime`: counts and the send-time error against the schedule."""
+
+    sent: int = 0
+    errors: int = 0
+    late: int = 0  #: frames sent more than 1 ms after their deadline
+    stopped: bool = False
+    mean_error: float = 0.0  #: mean (send time - deadline) [s]
+    max_error: float = 0.0  #: [s]
+    p99_error: float = 0.0  #: [s]
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+def send_realtime(
+    bus: can.BusABC,
+    traffic: Traffic,
+    *,
+    stop: threading.Event | None = None,
+    speed: float = 1.0,
+) -> SendStats:
+    """Send the frames on ``bus`` at their timestamps / ``speed`` on absolute monotonic deadlines.
+
+    Deadlines are ``start + timestamp / speed`` from one ``time.perf_counter()`` origin, so the
+    pacing does not drift; a late frame is sent at once and counted. Send errors
+    (:class:`can.CanError`, e.g. ENOBUFS) are counted and the frame is dropped. ``stop`` ends the
+    run early.
+    """
+    if not speed > 0 or not math.isfinite(speed):
+        raise ScenarioError(f"speed must be a positive real-time factor, got {speed!r}")
+    stats = SendStats()
+    errs: list[float] = []
+    start = time.perf_counter() + 0.005
+    for m in traffic.messages:
+        due = start + m.timestamp / speed
+        while True:
+            left = due - time.perf_counter()
+            if left <= 0:
+                break
+            if stop is not None:
+                if stop.wait(min(left, 0.05)):
+                    break
+            else:
+                time.sleep(left)
+        if stop is not None and stop.is_set():
+            stats.stopped = True
+            break
+        try:
+            bus.send(m)
+            stats.sent += 1
+        except can.CanError as err:
+            stats.errors += 1
+            if stats.errors <= 3:
+                log.warning("send failed: %s", err)
+        e = time.perf_counter() - due
+        errs.append(e)
+        if e > 1e-3:
+            stats.late += 1
+    if errs:
+        stats.mean_error = statistics.fmean(errs)
+        stats.max_error = max(errs)
+        stats.p99_error = float(np.percentile(errs, 99))
+    return stats
+
+
+def plot_truth(traffic: Traffic, path: str | Path) -> None:
+    """A PNG of the truth: speed, wheel speeds x radius, loads, torques and forces per wheel."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tr = traffic.truth
+    t = tr["time"]
+    fig, axes = plt.subplots(5, 1, figsize=(10, 13), sharex=True)
+    axes[0].plot(t, tr["vx"], "k", label="vx")
+    axes[0].set_ylabel("speed [m/s]")
+    for w in WHEELS:
+        axes[1].plot(t, tr[f"omega_{w}"], label=w)
+        axes[2].plot(t, tr[f"load_{w}"], label=w)
+        axes[3].plot(t, tr[f"torque_{w}"], label=w)
+        axes[4].plot(t, tr[f"force_{w}"], label=w)
+    for ax, lab in zip(axes[1:], ("wheel speed [rad/s]", "load Fz [N]", "torque [N m]",
+                                  "force Fx [N]"), strict=True):
+        ax.set_ylabel(lab)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", ncol=4, fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    sc = traffic.scenario
+    fig.suptitle(f"{sc.name} (seed {traffic.seed}): {sc.description}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(str(path), dpi=90)
+    plt.close(fig)

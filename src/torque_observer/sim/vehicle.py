@@ -1,0 +1,374 @@
+"""The reference vehicle: chassis, tyres, wheels, brakes, powertrain, integrated at a fixed step.
+
+Independent of the observer's model (:mod:`torque_observer.model` and the observer are not used):
+a different tyre law (Magic Formula with relaxation and load dependence, :mod:`.tyre`), a
+different rolling radius, rolling resistance and aerodynamic drag, suspension with pitch and heave,
+hydraulic brakes that can lock a wheel, and a powertrain with gear shifts and driveline inertia.
+
+Equations (SI units, wheel order FL, FR, RL, RR, forward positive):
+
+* Chassis: ``m dvx/dt = sum Fx - 0.5 rho CdA vx |vx|``; heave ``m z'' = dF_f + dF_r``; pitch
+  (nose down positive) ``Iy theta'' = -a dF_f + b dF_r - h sum Fx``, where ``dF_f``, ``dF_r``
+  are the axle suspension forces (spring + damper) about static equilibrium. Quasi-statically
+  the front axle gains ``-h sum Fx / L``: the textbook ``m a h / L`` load transfer. Wheel loads
+  are the static share plus half the axle's suspension force. Drag acts at the CG height.
+* Tyre (transient, Pacejka s.7.2): the carcass deflection ``u`` obeys
+  ``du/dt = (omega Re - vx) - |vx| u / sigma`` with ``sigma = Kx / c_x``; the transient slip is
+  ``k' = u / sigma`` plus a low-speed damping term, and ``Fx = MF(k', Fz)``. At standstill this is a
+  spring, so the slip stays finite at ``vx = 0`` (no division by the speed anywhere).
+* Wheel: ``Iw domega/dt = T_drive + T_brake - Rl Fx - M_rr``, ``Rl = R0 - Fz/kz``,
+  ``M_rr = f_r Fz Rl tanh(omega/omega0)``. ``T_brake`` is dry friction: it opposes the rotation and
+  can hold a stopped wheel with whatever torque is needed, up to its capacity (stick/slip is decided
+  per step on the discrete update, so a locked wheel sits exactly at ``omega = 0``).
+* Brakes: pedal -> line pressure with a first-order lag -> ``T = gain_axle * p``.
+* Powertrain: engine full-load curve x throttle (first-order lag) x traction control; automated
+  gearbox (upshift at ``shift_rpm``, torque interruption of ``shift_time``, torque ramp after);
+  open differentials with an equal torque split; a slipping clutch at launch; when the clutch is
+  closed the engine and gearbox inertia is coupled to the driven wheels, so the half-shaft torque
+  differs from engine torque x ratio while the wheels accelerate.
+
+Integration: semi-implicit Euler at ``integration.step`` (0.25 ms): the wheels first (with the
+stick/slip friction decision), then the carcass deflection implicitly in its decay term, then the
+chassis with the new forces. Tyre coefficients, the driver, the brake hydraulics and the
+powertrain logic update at the record rate (1 kHz).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from itertools import pairwise
+
+import numpy as np
+
+from ..errors import ScenarioError
+from .driver import Driver
+from .params import G, VehicleParams
+from .tyre import SURFACES
+
+_RPM = 60.0 / (2.0 * math.pi)
+#: clutch states
+OPEN, SLIP, LOCKED, SHIFTING = 0, 1, 2, 3
+_DRIVEN = {"fwd": (0, 1), "rwd": (2, 3), "awd": (0, 1, 2, 3)}
+
+
+@dataclass
+class SimResult:
+    """Time histories at the record rate (1 kHz), arrays of shape (n,) or (n, 4) per wheel.
+
+    ``torque`` is the resultant torque applied to each wheel by the powertrain and the brake [N m]
+    (``drive + brake``; rolling resistance is not part of it); ``force`` the tyre's longitudinal
+    contact force [N]; ``load`` the vertical tyre load [N]; ``omega`` [rad/s]; ``angle`` the
+    unwrapped wheel angle [rad] (for the tooth-wheel sensor); ``vx`` [m/s], ``ax`` [m/s^2].
+    """
+
+    time: np.ndarray
+    vx: np.ndarray
+    ax: np.ndarray
+    omega: np.ndarray
+    angle: np.ndarray
+    load: np.ndarray
+    torque: np.ndarray
+    force: np.ndarray
+    drive: np.ndarray
+    brake_torque: np.ndarray
+    slip: np.ndarray
+    pressure: np.ndarray
+    pedal: np.ndarray
+    throttle: np.ndarray
+    gear: np.ndarray
+    engine_rpm: np.ndarray
+    clutch: np.ndarray
+    pitch: np.ndarray
+    heave: np.ndarray
+    brake: np.ndarray  #: 0/1 brake flag (line pressure above the threshold)
+    energy: dict[str, float] = field(default_factory=dict)
+    params: VehicleParams | None = None
+
+
+def _curve(points: tuple[tuple[float, float], ...], rpm: float) -> float:
+    if rpm <= points[0][0]:
+        return points[0][1]
+    for (r0, t0), (r1, t1) in pairwise(points):
+        if rpm <= r1:
+            return t0 + (t1 - t0) * (rpm - r0) / (r1 - r0)
+    return 0.0
+
+
+def static_loads(p: VehicleParams) -> tuple[float, float]:
+    """Static vertical load per wheel ``(front, rear)`` [N] from the CG position."""
+    ch = p.chassis
+    w = ch.mass * G
+    return 0.5 * w * ch.front_weight, 0.5 * w * (1.0 - ch.front_weight)
+
+
+def simulate(
+    p: VehicleParams, driver: Driver, duration: float, initial_speed: float = 0.0
+) -> SimResult:
+    """Integrate the vehicle for ``duration`` seconds under ``driver``; return the histories."""
+    if p.surface not in SURFACES:
+        raise ScenarioError(f"unknown surface {p.surface!r}; one of {', '.join(SURFACES)}")
+    ch, ty, br, pt, ig = p.chassis, p.tyre, p.brakes, p.powertrain, p.integration
+    h = ig.step
+    n_sub = max(1, round(1.0 / (ig.record_rate * h)))
+    dt_c = n_sub * h
+    n_rec = round(duration / dt_c) + 1
+    mf = SURFACES[p.surface]
+    scale = (p.friction_scale[0],) * 2 + (p.friction_scale[1],) * 2
+    iw = ty.wheel_inertia
+    m, hcg, iy = ch.mass, ch.cg_height, ch.pitch_inertia
+    a, b = ch.cg_to_front, ch.cg_to_rear
+    kf, kr = ch.spring_front, ch.spring_rear
+    kt = ty.vertical_stiffness
+    # tyre compliance in series with the suspension spring
+    kf_eff, kr_eff = kf * kt / (kf + kt), kr * kt / (kr + kt)
+    cf, cr = ch.damper_front, ch.damper_rear
+    fzf0, fzr0 = static_loads(p)
+    aero = 0.5 * ch.air_density * ch.cda
+    r0, rfac = ty.free_radius, ty.rolling_radius_factor
+    cx, smin = ty.carcass_stiffness, ty.min_relaxation
+    clow, vlow = ty.low_speed_damping, ty.low_speed
+    fr, om0 = ty.rolling_resistance, ty.rolling_omega0
+    kb = (br.front_gain, br.front_gain, br.rear_gain, br.rear_gain)
+    alpha_b = 1.0 - math.exp(-dt_c / br.lag)
+    alpha_e = 1.0 - math.exp(-dt_c / pt.throttle_lag)
+    driven = _DRIVEN.get(pt.drivetrain)
+    if driven is None:
+        raise ScenarioError(f"unknown drivetrain {pt.drivetrain!r}; one of fwd, rwd, awd")
+    is_driven = [i in driven for i in range(4)]
+    nd = len(driven)
+    gears, fd, eta, je = pt.gears, pt.final_drive, pt.efficiency, pt.engine_inertia
+    c_mf, e_mf = mf.c, mf.e
+
+    # state
+    fz = [fzf0, fzf0, fzr0, fzr0]
+    re = [r0 - rfac * f / kt for f in fz]
+    vx = float(initial_speed)
+    omega = [vx / re[i] for i in range(4)]
+    u = [0.0] * 4
+    phi = [0.0] * 4
+    z = zd = th = thd = 0.0
+    pressure = 0.0
+    te = 0.0  # engine torque [N m]
+    tcs = 1.0
+    state = OPEN
+    gear = 0  # index into gears
+    shift_timer = 0.0
+    engage = 1.0
+    ax = ax_meas = 0.0
+    pedal = throttle = 0.0
+    e_brake = e_slip = e_rr = e_aero = e_drive = 0.0
+    # per-wheel tyre coefficients (refreshed at the record rate)
+    bb = [0.0] * 4
+    dd = [0.0] * 4
+    kx = [1.0] * 4
+    sig = [0.1] * 4
+    rl = [r0] * 4
+    mrr = [0.0] * 4
+    cap = [0.0] * 4
+    ts = [0.0] * 4
+    tb = [0.0] * 4
+    fx = [0.0] * 4
+
+    def preselect(w_mean: float) -> int:
+        for gi, ratio in enumerate(gears):
+            if ratio * fd * w_mean * _RPM <= pt.cruise_rpm:
+                return gi
+        return len(gears) - 1
+
+    gear = preselect(sum(omega[i] for i in driven) / nd)
+    rec = np.empty((n_rec, 46))
+    n_total = (n_rec - 1) * n_sub + 1
+    pi = math.pi
+    atan, sin, tanh = math.atan, math.sin, math.tanh
+
+    for k in range(n_total):
+        if k % n_sub == 0:
+            # ---- control rate: tyre coefficients, driver, hydraulics, powertrain, record
+            t = k * h
+            fz = [fzf0 + 0.5 * (2 * (kf_eff * (a * th - z) + cf * (a * thd - zd))), 0.0,
+                  fzr0 + 0.5 * (2 * (kr_eff * (-z - b * th) + cr * (-zd - b * thd))), 0.0]
+            fz[1], fz[3] = fz[0], fz[2]
+            for i in range(4):
+                f = max(fz[i], 50.0)
+                dfz = (f - mf.fz0) / mf.fz0
+                mu = mf.d * (1.0 + mf.p_d2 * dfz)
+                kpf = mf.b * c_mf * mf.d * (1.0 + mf.p_k2 * dfz) * math.exp(mf.p_k3 * dfz)
+                bb[i] = kpf / (c_mf * mu)
+                dd[i] = mu * f * scale[i]
+                kx[i] = kpf * f * scale[i]
+                sig[i] = max(kx[i] / cx, smin)
+                re[i] = r0 - rfac * f / kt
+                rl[i] = r0 - f / kt
+                mrr[i] = fr * f * rl[i]
+            ax_meas += (ax - ax_meas) * min(1.0, dt_c / 0.02)
+            pedal, throttle = driver.control(t, vx, ax_meas, dt_c)
+            p_cmd = min(br.max_pressure, br.pedal_gain * max(0.0, pedal - br.pedal_preload))
+            pressure += (p_cmd - pressure) * alpha_b
+            for i in range(4):
+                cap[i] = kb[i] * pressure
+            w_mean = sum(omega[i] for i in driven) / nd
+            # gearbox / clutch logic
+            if state == SHIFTING:
+                shift_timer -= dt_c
+                if shift_timer <= 0.0:
+                    gear += 1
+                    state = LOCKED
+                    engage = 0.0
+            elif throttle > 0.01 and pedal < br.pedal_preload:
+                if state == OPEN:
+                    gear = preselect(w_mean)
+                    rpm_g = gears[gear] * fd * w_mean * _RPM
+                    state = SLIP if rpm_g < pt.launch_rpm else LOCKED
+                    engage = 0.0
+                elif state == SLIP:
+                    if gears[gear] * fd * w_mean * _RPM >= pt.launch_rpm:
+                        state = LOCKED
+                elif (state == LOCKED and gear < len(gears) - 1
+                      and gears[gear] * fd * w_mean * _RPM >= pt.shift_rpm):
+                    state = SHIFTING
+                    shift_timer = pt.shift_time
+            else:
+                if state != SHIFTING:
+                    state = OPEN
+                    gear = preselect(w_mean)
+            ratio = gears[gear] * fd
+            rpm = pt.launch_rpm if state == SLIP else max(pt.idle_rpm, ratio * w_mean * _RPM)
+            # traction control on the driven wheels' slip
+            if pt.traction_control and state in (SLIP, LOCKED):
+                sl = max((omega[i] * re[i] - vx) / max(abs(vx), 2.0) for i in driven)
+                if sl > pt.tcs_slip:
+                    tcs = max(0.05, tcs - dt_c * 30.0 * (sl - pt.tcs_slip) / pt.tcs_slip)
+                else:
+                    tcs = min(1.0, tcs + dt_c * 2.0)
+            else:
+                tcs = 1.0
+            firing = state in (SLIP, LOCKED)
+            te_cmd = _curve(pt.torque_curve, rpm) * throttle * tcs if firing else 0.0
+            te += (te_cmd - te) * alpha_e
+            engage = min(1.0, engage + dt_c / pt.engage_time) if pt.engage_time > 0 else 1.0
+            record = True
+            omega_rec = list(omega)
+            phi_rec = list(phi)
+            fz_rec = list(fz)
+        else:
+            record = False
+
+        # ---- tyre forces and wheel torques
+        avx = abs(vx)
+        wlow = 0.5 * (1.0 + math.cos(pi * avx / vlow)) if avx < vlow else 0.0
+        q = [0.0] * 4
+        for i in range(4):
+            s = omega[i] * re[i] - vx
+            kap = u[i] / sig[i] + wlow * clow / kx[i] * s
+            x = bb[i] * kap
+            f = dd[i] * sin(c_mf * atan(x - e_mf * (x - atan(x))))
+            fx[i] = f
+            q[i] = -rl[i] * f - mrr[i] * tanh(omega[i] / om0)
+
+        coupled = state == LOCKED
+        if coupled:
+            tq = te * engage
+            sinv = sum(1.0 / iw[i] for i in driven)
+            sq = 0.0
+            for i in driven:
+                tbi = -cap[i] if omega[i] > 0 else (cap[i] if omega[i] < 0 else 0.0)
+                tb[i] = tbi
+                sq += (q[i] + tbi) / iw[i]
+            tsh = (tq - je * ratio * sq / nd) / (je * ratio * sinv / nd + nd / (eta * ratio))
+            for i in driven:
+                ts[i] = tsh
+        elif state == SLIP:
+            tsh = eta * ratio * te * engage / nd
+            for i in driven:
+                ts[i] = tsh
+        else:
+            for i in driven:
+                ts[i] = 0.0
+
+        for i in range(4):
+            w = omega[i]
+            tother = ts[i] + q[i]
+            if coupled and is_driven[i]:
+                w_new = w + h * (tother + tb[i]) / iw[i]
+            else:
+                c = cap[i]
+                if c > 0.0:
+                    sgn = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
+                    trial = w + h * (tother - c * sgn) / iw[i]
+                    if sgn == 0.0 or trial * w <= 0.0:
+                        treq = -(iw[i] * w / h + tother)
+                        if abs(treq) <= c:
+                            tbi = treq
+                            w_new = 0.0
+                        else:
+                            tbi = c if treq > 0 else -c
+                            w_new = w + h * (tother + tbi) / iw[i]
+                    else:
+                        tbi = -c * sgn
+                        w_new = trial
+                else:
+                    tbi = 0.0
+                    w_new = w + h * tother / iw[i]
+                tb[i] = tbi
+            # energy bookkeeping (trapezoidal in omega)
+            wm = 0.5 * (w + w_new)
+            e_brake -= tb[i] * wm * h
+            e_drive += ts[i] * wm * h
+            e_rr -= (q[i] + rl[i] * fx[i]) * wm * h
+            e_slip += fx[i] * (vx - rl[i] * wm) * h
+            omega[i] = w_new
+            phi[i] += h * wm
+            s_new = w_new * re[i] - vx
+            u[i] = (u[i] + h * s_new) / (1.0 + h * avx / sig[i])
+
+        if record:
+            j = k // n_sub
+            sfx0 = fx[0] + fx[1] + fx[2] + fx[3]
+            rec[j, 0] = t
+            rec[j, 1] = vx
+            rec[j, 2] = (sfx0 - aero * vx * avx) / m
+            rec[j, 3:7] = omega_rec
+            rec[j, 7:11] = phi_rec
+            rec[j, 11:15] = fz_rec
+            rec[j, 15:19] = [ts[i] + tb[i] for i in range(4)]
+            rec[j, 19:23] = fx
+            rec[j, 23:27] = ts
+            rec[j, 27:31] = tb
+            rec[j, 31:35] = [(omega_rec[i] * re[i] - vx) / max(avx, 0.1) for i in range(4)]
+            rec[j, 35] = pressure
+            rec[j, 36] = pedal
+            rec[j, 37] = throttle
+            rec[j, 38] = gear + 1 if state != OPEN else 0
+            rec[j, 39] = rpm if state in (SLIP, LOCKED, SHIFTING) else 0.0
+            rec[j, 40] = state
+            rec[j, 41] = th
+            rec[j, 42] = z
+            rec[j, 43] = 1.0 if pressure > br.pressure_threshold else 0.0
+        # ---- chassis
+        sfx = fx[0] + fx[1] + fx[2] + fx[3]
+        fa = aero * vx * avx
+        ax = (sfx - fa) / m
+        e_aero += fa * vx * h
+        dff = 2.0 * (kf_eff * (a * th - z) + cf * (a * thd - zd))
+        dfr = 2.0 * (kr_eff * (-z - b * th) + cr * (-zd - b * thd))
+        zd += h * (dff + dfr) / m
+        thd += h * (-a * dff + b * dfr - hcg * sfx) / iy
+        z += h * zd
+        th += h * thd
+        vx += h * ax
+
+    if not np.all(np.isfinite(rec[:, :44])):
+        raise ScenarioError("the simulation diverged (non-finite state); check the scenario")
+    energy = {
+        "brakes": e_brake, "drive": e_drive, "rolling": e_rr, "slip": e_slip, "aero": e_aero,
+    }
+    return SimResult(
+        time=rec[:, 0].copy(), vx=rec[:, 1].copy(), ax=rec[:, 2].copy(),
+        omega=rec[:, 3:7].copy(), angle=rec[:, 7:11].copy(), load=rec[:, 11:15].copy(),
+        torque=rec[:, 15:19].copy(), force=rec[:, 19:23].copy(), drive=rec[:, 23:27].copy(),
+        brake_torque=rec[:, 27:31].copy(), slip=rec[:, 31:35].copy(), pressure=rec[:, 35].copy(),
+        pedal=rec[:, 36].copy(), throttle=rec[:, 37].copy(), gear=rec[:, 38].copy(),
+        engine_rpm=rec[:, 39].copy(), clutch=rec[:, 40].copy(), pitch=rec[:, 41].copy(),
+        heave=rec[:, 42].copy(), brake=rec[:, 43].copy(), energy=energy, params=p,
+    )
