@@ -66,7 +66,7 @@ def simulate(
         return [*dom, dvx]
 
     y0 = [v0 / rr0[i] for i in range(4)] + [v0]
-    n = int(round(duration * rate_hz)) + 1
+    n = round(duration * rate_hz) + 1
     ts = t0 + np.arange(n) / rate_hz
     sol = solve_ivp(
         rhs, (t0, ts[-1]), y0, method="Radau", t_eval=ts, rtol=1e-10, atol=1e-10, max_step=2e-3

@@ -34,6 +34,7 @@ class Reader:
         self.path = path
         self.errors = errors
         self.seen: set[str] = set()
+        self.present = data is not None
         if data is None:
             data = {}
         if not isinstance(data, Mapping):
@@ -189,9 +190,9 @@ class ObserverConfig:
     rate_hz: float = 100.0  #: daemon tick rate [Hz]
     v_floor: float = 0.5  #: slip denominator floor [m/s] (keeps the model finite at standstill)
     low_speed: float = 1.5  #: below this |vx| [m/s] estimates are flagged degraded
-    speed_feedback: float = 10.0  #: [rad/s] bandwidth of vx/bias correction from free-rolling wheels
-    bias_decay: float = 0.3  #: [s] time constant of the driven-axle force bias outside free rolling
-    traction_threshold: float = 30.0  #: [N m] driven-axle torque above which undriven wheels roll free
+    speed_feedback: float = 10.0  #: [rad/s] bandwidth of the correction from free-rolling wheels
+    bias_decay: float = 0.3  #: [s] time constant of the driven-axle force bias out of free rolling
+    traction_threshold: float = 30.0  #: [N m] driven-axle torque that means the undriven roll free
     max_gap: float = 0.5  #: [s] a longer gap between samples re-initialises the observer
 
 
@@ -235,6 +236,9 @@ def _read_vehicle(r: Reader) -> VehicleConfig:
     return v
 
 
+_NAN_LAW = Burckhardt(math.nan, math.nan, math.nan)
+
+
 def _read_burckhardt(r: Reader) -> Burckhardt | None:
     """``surface: NAME`` or explicit ``c1, c2, c3`` (not both)."""
     if r.has("surface"):
@@ -243,7 +247,7 @@ def _read_burckhardt(r: Reader) -> Burckhardt | None:
             if r.has(k):
                 r.raw(k)
                 r.error(k, "give either surface or c1/c2/c3, not both")
-        return SURFACES.get(name)
+        return SURFACES.get(name, _NAN_LAW)
     if any(r.has(k) for k in ("c1", "c2", "c3")):
         return Burckhardt(
             c1=r.number("c1", gt=0, le=5),
@@ -259,7 +263,7 @@ def _read_tire(r: Reader) -> TireConfig:
         for axle in ("front", "rear"):
             sub = r.sub(axle, required=True)
             law = _read_burckhardt(sub)
-            if law is None and not any(p == sub.path for p, _ in r.errors):
+            if law is None and sub.present:
                 sub.error("", "needs surface or c1, c2, c3")
             sub.finish()
             axles[axle] = law
@@ -268,12 +272,12 @@ def _read_tire(r: Reader) -> TireConfig:
                 r.raw(k)
                 r.error(k, "give per-axle laws (front/rear) or one law, not both")
         r.finish()
-        nan = Burckhardt(math.nan, math.nan, math.nan)
-        return TireConfig(front=axles["front"] or nan, rear=axles["rear"] or nan)
+        return TireConfig(front=axles["front"] or _NAN_LAW, rear=axles["rear"] or _NAN_LAW)
     law = _read_burckhardt(r)
     if law is None:
-        r.error("", "needs surface (one of " + ", ".join(SURFACES) + ") or c1, c2, c3")
-        law = Burckhardt(math.nan, math.nan, math.nan)
+        if r.present:
+            r.error("", "needs surface (one of " + ", ".join(SURFACES) + ") or c1, c2, c3")
+        law = _NAN_LAW
     surface = r.data.get("surface") if isinstance(r.data.get("surface"), str) else None
     r.finish()
     return TireConfig(front=law, rear=law, surface=surface)

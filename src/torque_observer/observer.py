@@ -20,8 +20,12 @@ Design choices (each one answers a pitfall of REFERENCE.md s.2):
   integrated exactly (closed-form matrix exponential of the double pole). It is stable and
   accurate for any sample period and any ``theta``; and since the state lands exactly on the new
   sample's time, there is no half-sample lag (which alone biases torques by ~5 % at 100 Hz).
-* **Implicit vehicle speed.** ``vx`` is stiff at low speed (the tyre slope divided by ``vx``); it is
-  advanced with backward Euler (L-stable, exact for constant acceleration), solved by Newton.
+* **Implicit vehicle speed.** ``vx`` is stiff at low speed (the tyre slope divided by ``vx``). It is
+  advanced with the implicit theta-method, solved by Newton: the trapezoidal rule (second order,
+  exact for an acceleration linear in time) wherever that cannot oscillate, shifting towards
+  backward Euler (L-stable) as the step gets stiff, with the weight ``max(1/2, 1 - 1/|lambda h|)``
+  that keeps the step's amplification non-negative. (A 0.01 m/s speed error at 25 m/s moves the
+  slip by 4e-4 and a front torque by ~15 N m: first-order integration is not good enough.)
 * **Drivetrain.** Undriven wheels (``fwd``: rear, ``rwd``: front) can only brake: their reported
   torque is clipped to oppose the rotation. When they roll free (brake status off, or no brake
   status and the driven axle in traction) their torque is known to be ~0, so any torque the
@@ -47,6 +51,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
+from typing import NamedTuple
 
 from .config import Config
 from .model import (
@@ -56,9 +62,11 @@ from .model import (
 
 Vec4 = tuple[float, float, float, float]
 
-#: Newton iterations of the implicit speed step, and their tolerance [m/s].
-_NEWTON_MAX = 4
-_NEWTON_TOL = 1e-7
+#: Newton iterations of the implicit speed step; below this step [m/s] the last one is applied
+#: to the forces linearly instead of evaluating them again (error F"" delta^2 / 2 < 0.02 N).
+_NEWTON_MAX = 5
+_NEWTON_LINEAR = 2e-3
+_OMEGA0 = ROLLING_RESISTANCE_OMEGA0
 #: Steepest-first: a free-rolling wheel whose tyre force changes less than this with vx [N s/m]
 #: (past the friction peak, or unloaded) says nothing about the speed and is left out.
 _MIN_DFDV = 100.0
@@ -81,6 +89,7 @@ class Params:
     drag_k: float  #: 0.5 rho CdA [kg/m]
     f_r: float
     driven: tuple[bool, bool, bool, bool]
+    undriven: tuple[bool, bool, bool, bool]
     speed_feedback: float  #: natural frequency of the speed/bias loop [rad/s]
     bias_decay: float  #: time constant of the bias outside free rolling [s]
     n_driven: int
@@ -105,6 +114,7 @@ class Params:
             drag_k=0.5 * v.air_density * v.drag_area,
             f_r=v.rolling_resistance,
             driven=v.driven,
+            undriven=tuple(not d for d in v.driven),  # type: ignore[arg-type]
             speed_feedback=o.speed_feedback,
             bias_decay=o.bias_decay,
             n_driven=sum(v.driven),
@@ -114,8 +124,7 @@ class Params:
         )
 
 
-@dataclass(frozen=True)
-class State:
+class State(NamedTuple):
     """Observer state at sample time ``t``, plus the inputs of that sample (for the hold)."""
 
     t: float
@@ -125,12 +134,12 @@ class State:
     omega: Vec4  #: measured wheel speeds of the sample [rad/s]
     u: Vec4  #: model acceleration -(Rl Fx + M_rr)/Iw at the sample [rad/s^2]
     force: Vec4  #: tyre forces at the sample [N]
+    dfdv: Vec4  #: d(force)/d vx of each wheel at the sample [N s/m]
     t_init: float  #: time of the last initialisation [s]
     bias: float = 0.0  #: force bias of the driven axle, all driven wheels together [N]
 
 
-@dataclass(frozen=True)
-class Estimate:
+class Estimate(NamedTuple):
     """One observer output, at the wheel-speed sample time ``t`` [s]. Order FL, FR, RL, RR.
 
     ``torque`` [N m] is the resultant torque applied to each wheel (> 0 drives, < 0 brakes when
@@ -151,12 +160,14 @@ class Estimate:
     free_rolling: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 
-def _hold_coefficients(theta: float, h: float) -> tuple[tuple[float, ...], ...]:
-    """Exact first-order-hold discretisation of ``z' = A z + v(t)``, ``A = [[-2th, 1], [-th^2, 0]]``.
+@lru_cache(maxsize=64)
+def hold_coefficients(theta: float, h: float) -> tuple[tuple[float, ...], ...]:
+    """Exact first-order-hold discretisation of ``z' = A z + v(t)``, A = [[-2th, 1], [-th^2, 0]].
 
     Returns ``(Phi, P, Q)`` as row-major 2x2 tuples with ``z(h) = Phi z(0) + P v(0) + Q v(h)`` for
     ``v`` linear over ``[0, h]``. ``Phi = exp(A h) = e^{-x} [[1-x, h], [-th^2 h, 1+x]]`` (x = th h);
     ``P = N / h``, ``Q = M0 - N / h`` with ``M0 = int_0^h Phi``, ``N = int_0^h r Phi(r) dr``.
+    Cached: at a steady bus rate the same few periods come back.
     """
     x = theta * h
     e = math.exp(-x)
@@ -173,9 +184,9 @@ def _hold_coefficients(theta: float, h: float) -> tuple[tuple[float, ...], ...]:
     phi = (e * (1.0 - x), e * h, -th2 * h * e, e * (1.0 + x))
     m0 = (i0 - theta * i1, i1, -th2 * i1, i0 + theta * i1)
     n = (i1 - theta * i2, i2, -th2 * i2, i1 + theta * i2)
-    p = tuple(v / h for v in n)
-    q = tuple(m0[k] - p[k] for k in range(4))
-    return phi, p, q
+    pp = tuple(v / h for v in n)
+    qq = tuple(m0[k] - pp[k] for k in range(4))
+    return phi, pp, qq
 
 
 def _wheel_terms(
@@ -187,43 +198,56 @@ def _wheel_terms(
     """
     rl = p.r0 - fz / p.kz  # eq. 2
     rr = p.r0 - ROLLING_RADIUS_FACTOR * fz / p.kz  # eq. 4
-    a = abs(vx)
-    d = a if a > p.v_floor else p.v_floor
-    g = (omega * rr - vx) / d  # eq. 3, sign corrected (REFERENCE.md s.1)
-    ag = abs(g)
-    c1, c2, c3 = p.c1[i], p.c2[i], p.c3[i]
-    ex = math.exp(-c2 * ag)
-    mu = c1 * (1.0 - ex) - c3 * ag  # eq. 6
-    if g < 0.0:
-        mu = -mu
-    fx = mu * fz + bias  # eq. 5
-    dg = -1.0 / d if a <= p.v_floor else -1.0 / d - (omega * rr - vx) * math.copysign(1.0, vx) / (
-        d * d
-    )
-    dfdv = fz * (c1 * c2 * ex - c3) * dg
+    fx, dfdv = _force(omega * rr, vx, fz, p.c1[i], p.c2[i], p.c3[i], p.v_floor)
     m_rr = p.f_r * fz * rl * math.tanh(omega / ROLLING_RESISTANCE_OMEGA0) if p.f_r else 0.0
-    u = -(rl * fx + m_rr) / p.inertia[i]  # eq. 1/7
-    return fx, dfdv, u
+    return fx + bias, dfdv, -(rl * (fx + bias) + m_rr) / p.inertia[i]  # eq. 1/7
+
+
+def _force(
+    wr: float, vx: float, fz: float, c1: float, c2: float, c3: float, v_floor: float
+) -> tuple[float, float]:
+    """Tyre force ``mu(g) Fz`` (eqs. 3, 5, 6) at wheel surface speed ``wr`` [m/s], and d/d vx."""
+    a = abs(vx)
+    if a > v_floor:
+        g = (wr - vx) / a  # eq. 3, sign corrected (REFERENCE.md s.1)
+        dg = -1.0 / a - (wr - vx) * (1.0 if vx > 0.0 else -1.0) / (a * a)
+    else:
+        g = (wr - vx) / v_floor
+        dg = -1.0 / v_floor
+    ag = g if g >= 0.0 else -g
+    ex = math.exp(-c2 * ag)
+    mu = c1 * (1.0 - ex) - c3 * ag  # eq. 6, odd in g
+    return (mu if g >= 0.0 else -mu) * fz, fz * (c1 * c2 * ex - c3) * dg  # eq. 5
 
 
 def _clip_fz(p: Params, load: Sequence[float]) -> Vec4:
     """Loads clipped to what the model can take: >= 0 and a loaded radius >= R0 / 2."""
     top = 0.5 * p.r0 * p.kz
-    return tuple(min(max(float(f), 0.0), top) for f in load)  # type: ignore[return-value]
+    out = [0.0, 0.0, 0.0, 0.0]
+    for i in range(4):
+        f = load[i]
+        out[i] = top if f > top else f if f > 0.0 else 0.0
+    return tuple(out)  # type: ignore[return-value]
 
 
 def _free_rolling(p: Params, s: State, brake: bool | None) -> tuple[bool, bool, bool, bool]:
     """Which undriven wheels carry no torque now (their torque is known: ~0)."""
-    if all(p.driven):
-        return (False, False, False, False)
+    if p.n_driven == 4:
+        return _NONE_FREE
     if brake is None:
         # Without a brake signal: braking while the driven axle delivers traction is excluded.
-        drive = sum(p.inertia[i] * s.tau[i] for i in range(4) if p.driven[i])
-        direction = 1.0 if s.vx >= 0.0 else -1.0
-        free = drive * direction > p.traction_threshold and abs(s.vx) > p.low_speed
+        drive = 0.0
+        for i in range(4):
+            if p.driven[i]:
+                drive += p.inertia[i] * s.tau[i]
+        traction = drive if s.vx >= 0.0 else -drive
+        free = traction > p.traction_threshold and abs(s.vx) > p.low_speed
     else:
         free = not brake
-    return tuple(free and not p.driven[i] for i in range(4))  # type: ignore[return-value]
+    return p.undriven if free else _NONE_FREE
+
+
+_NONE_FREE = (False, False, False, False)
 
 
 def initial_state(p: Params, t: float, omega: Sequence[float], load: Sequence[float]) -> State:
@@ -243,6 +267,7 @@ def initial_state(p: Params, t: float, omega: Sequence[float], load: Sequence[fl
         omega=w,  # type: ignore[arg-type]
         u=u,  # type: ignore[arg-type]
         force=tuple(tm[0] for tm in terms),  # type: ignore[arg-type]
+        dfdv=tuple(tm[1] for tm in terms),  # type: ignore[arg-type]
         t_init=t,
     )
 
@@ -260,20 +285,23 @@ def step(
     Pure: returns the new state and which wheels were treated as free rolling.
     """
     h = t - s.t
+    r0, kz, inertia, driven = p.r0, p.kz, p.inertia, p.driven
     fz = _clip_fz(p, load)
+    rl = [0.0] * 4
+    wr = [0.0] * 4
+    for i in range(4):
+        rl[i] = r0 - fz[i] / kz  # eq. 2
+        wr[i] = omega[i] * (r0 - ROLLING_RADIUS_FACTOR * fz[i] / kz)  # eq. 4: omega Rr
     free = _free_rolling(p, s, brake)
 
     # Speed error seen by free-rolling undriven wheels: their (phantom) torque means vx is off.
-    err = 0.0
     n = 0
-    if any(free) and p.speed_feedback > 0.0:
+    err = 0.0
+    if free is not _NONE_FREE and p.speed_feedback > 0.0:
         for i in range(4):
-            if free[i]:
-                _, dfdv, _ = _wheel_terms(p, i, s.omega[i], s.vx, fz[i])
-                if dfdv > -_MIN_DFDV:
-                    continue
-                slope = (p.r0 - fz[i] / p.kz) * dfdv  # d(phantom torque)/d(vx error) < 0
-                err += p.inertia[i] * s.tau[i] / slope  # estimated vx error [m/s]
+            if free[i] and s.dfdv[i] < -_MIN_DFDV:
+                # phantom torque = Rl dF/dvx * (vx error)
+                err += inertia[i] * s.tau[i] / (rl[i] * s.dfdv[i])
                 n += 1
     if n:
         err /= n
@@ -282,96 +310,142 @@ def step(
         bias = s.bias - h * wn * wn * p.mass * err
     else:
         corr = 0.0
-        bias = s.bias * math.exp(-h / p.bias_decay)
+        bias = s.bias * math.exp(-h / p.bias_decay) if s.bias else 0.0
     share = bias / p.n_driven
 
-    # Implicit (backward Euler) vehicle speed, eq. 10/11 chassis row, solved by Newton.
-    vx = s.vx + h * ((sum(s.force) - p.drag_k * s.vx * abs(s.vx)) / p.mass + corr)
-    forces: list[float] = [0.0] * 4
-    us: list[float] = [0.0] * 4
+    # Implicit theta-method vehicle speed (eq. 10/11 chassis row), solved by Newton. Each
+    # iteration evaluates the forces once (eqs. 3, 5, 6, inlined: this is the hot loop); the
+    # last Newton step is applied to them linearly.
+    drag_k, mass, vf = p.drag_k, p.mass, p.v_floor
+    f0, d0 = s.force, s.dfdv
+    a0 = (f0[0] + f0[1] + f0[2] + f0[3] - drag_k * s.vx * abs(s.vx)) / mass
+    stiff = -(d0[0] + d0[1] + d0[2] + d0[3]) * h / mass
+    alpha = max(0.5, 1.0 - 1.0 / stiff) if stiff > 0.0 else 0.5
+    vx = s.vx + h * (a0 + corr)
+    rhs0 = s.vx + h * ((1.0 - alpha) * a0 + corr)
+    forces = [0.0] * 4
+    dfdvs = [0.0] * 4
+    c1s, c2s, c3s = p.c1, p.c2, p.c3
+    exp = math.exp
     for _ in range(_NEWTON_MAX):
         total = 0.0
         dtotal = 0.0
+        av = vx if vx >= 0.0 else -vx
+        if av > vf:
+            inv = 1.0 / av
+            sg = inv if vx > 0.0 else -inv
+        else:
+            inv = 1.0 / vf
+            sg = 0.0
         for i in range(4):
-            fx, dfdv, u = _wheel_terms(p, i, omega[i], vx, fz[i], share if p.driven[i] else 0.0)
+            ds = wr[i] - vx
+            g = ds * inv  # slip, eq. 3 (sign corrected, REFERENCE.md s.1)
+            ag = g if g >= 0.0 else -g
+            c1, c2, c3 = c1s[i], c2s[i], c3s[i]
+            ex = exp(-c2 * ag)
+            mu = c1 * (1.0 - ex) - c3 * ag  # eq. 6, odd in g
+            fx = (mu if g >= 0.0 else -mu) * fz[i]  # eq. 5
+            dfdv = fz[i] * (c1 * c2 * ex - c3) * (-inv - ds * sg * inv)
+            if driven[i]:
+                fx += share
             forces[i] = fx
-            us[i] = u
+            dfdvs[i] = dfdv
             total += fx
             dtotal += dfdv
-        drag = p.drag_k * vx * abs(vx)
-        g = vx - s.vx - h * ((total - drag) / p.mass + corr)
-        dg = 1.0 - h * (dtotal - 2.0 * p.drag_k * abs(vx)) / p.mass
-        delta = g / max(dg, 0.2)
+        res = vx - rhs0 - h * alpha * (total - drag_k * vx * av) / mass
+        dres = 1.0 - h * alpha * (dtotal - 2.0 * drag_k * av) / mass
+        delta = res / (dres if dres > 0.2 else 0.2)
         vx -= delta
-        if abs(delta) < _NEWTON_TOL:
+        if -_NEWTON_LINEAR < delta < _NEWTON_LINEAR:
+            for i in range(4):
+                forces[i] -= dfdvs[i] * delta
             break
-    # The forces and u were evaluated at the last iterate, within _NEWTON_TOL of vx.
 
-    # Exact first-order-hold step of each wheel's linear high-gain part (eqs. 10/11).
-    phi, pp, qq = _hold_coefficients(p.theta, h)
-    th, th2 = p.theta, p.theta * p.theta
+    # Per wheel: the model term u (eq. 1/7, with the rolling-resistance moment), then the exact
+    # first-order-hold step of the linear high-gain part (eqs. 10/11).
+    cw, ct = _hold_rows(p.theta, h)
+    f_r = p.f_r
     w_new = [0.0] * 4
     tau_new = [0.0] * 4
+    us = [0.0] * 4
+    om0, u0, w0s, t0s = s.omega, s.u, s.w, s.tau
     for i in range(4):
-        a0, b0 = 2.0 * th * s.omega[i] + s.u[i], th2 * s.omega[i]
-        a1, b1 = 2.0 * th * omega[i] + us[i], th2 * omega[i]
-        w0, t0 = s.w[i], s.tau[i]
-        w_new[i] = (
-            phi[0] * w0 + phi[1] * t0 + pp[0] * a0 + pp[1] * b0 + qq[0] * a1 + qq[1] * b1
-        )
-        tau_new[i] = (
-            phi[2] * w0 + phi[3] * t0 + pp[2] * a0 + pp[3] * b0 + qq[2] * a1 + qq[3] * b1
-        )
+        om = omega[i]
+        m_rr = f_r * fz[i] * rl[i] * math.tanh(om / _OMEGA0) if f_r else 0.0
+        u = -(rl[i] * forces[i] + m_rr) / inertia[i]
+        us[i] = u
+        w0, t0, o0, v0 = w0s[i], t0s[i], om0[i], u0[i]
+        w_new[i] = cw[0] * w0 + cw[1] * t0 + cw[2] * o0 + cw[3] * v0 + cw[4] * om + cw[5] * u
+        tau_new[i] = ct[0] * w0 + ct[1] * t0 + ct[2] * o0 + ct[3] * v0 + ct[4] * om + ct[5] * u
 
     new = State(
-        t=t,
-        w=tuple(w_new),  # type: ignore[arg-type]
-        tau=tuple(tau_new),  # type: ignore[arg-type]
-        vx=vx,
-        omega=tuple(float(o) for o in omega),  # type: ignore[arg-type]
-        u=tuple(us),  # type: ignore[arg-type]
-        force=tuple(forces),  # type: ignore[arg-type]
-        t_init=s.t_init,
-        bias=bias,
+        t,
+        tuple(w_new),  # type: ignore[arg-type]
+        tuple(tau_new),  # type: ignore[arg-type]
+        vx,
+        tuple(omega),  # type: ignore[arg-type]
+        tuple(us),  # type: ignore[arg-type]
+        tuple(forces),  # type: ignore[arg-type]
+        tuple(dfdvs),  # type: ignore[arg-type]
+        s.t_init,
+        bias,
     )
     return new, free
 
 
+@lru_cache(maxsize=64)
+def _hold_rows(theta: float, h: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """:func:`hold_coefficients` folded with the inputs ``v = (2 theta omega + u, theta^2 omega)``.
+
+    Row ``r`` gives ``z_r(h) = c0 w0 + c1 tau0 + c2 omega0 + c3 u0 + c4 omega1 + c5 u1``.
+    """
+    phi, pp, qq = hold_coefficients(theta, h)
+    a, b = 2.0 * theta, theta * theta
+    rows = []
+    for r in (0, 2):
+        rows.append((
+            phi[r], phi[r + 1],
+            pp[r] * a + pp[r + 1] * b, pp[r],
+            qq[r] * a + qq[r + 1] * b, qq[r],
+        ))
+    return rows[0], rows[1]
+
+
 def _finite(s: State) -> bool:
-    return all(math.isfinite(v) for v in (*s.w, *s.tau, s.vx, *s.force, *s.u, s.bias))
+    """All of the state finite? (A sum is finite only if every term is; forces and ``u`` follow
+    from the others, but are checked too as they are what the next step starts from.)"""
+    w, tau, f, u = s.w, s.tau, s.force, s.u
+    return math.isfinite(
+        s.vx + s.bias + w[0] + w[1] + w[2] + w[3] + tau[0] + tau[1] + tau[2] + tau[3]
+        + f[0] + f[1] + f[2] + f[3] + u[0] + u[1] + u[2] + u[3]
+    )
 
 
 def output(
     p: Params, s: State, reset: bool, resets: int, free: tuple[bool, bool, bool, bool]
 ) -> Estimate:
     """The estimate of state ``s``: undriven wheels' torques clipped to braking only."""
-    torque = []
-    for i in range(4):
-        tq = p.inertia[i] * s.tau[i]
-        if not p.driven[i] and abs(s.omega[i]) > 1e-3:
+    iw, tau, om = p.inertia, s.tau, s.omega
+    torque = [iw[0] * tau[0], iw[1] * tau[1], iw[2] * tau[2], iw[3] * tau[3]]
+    if p.n_driven < 4:
+        for i in range(4):
             # An undriven wheel's torque can only oppose its rotation.
-            tq = min(tq, 0.0) if s.omega[i] > 0.0 else max(tq, 0.0)
-        torque.append(tq)
+            if p.undriven[i] and (
+                (om[i] > 1e-3 and torque[i] > 0.0) or (om[i] < -1e-3 and torque[i] < 0.0)
+            ):
+                torque[i] = 0.0
     degraded = abs(s.vx) < p.low_speed or (s.t - s.t_init) < p.settle_time
-    return Estimate(
-        t=s.t,
-        torque=tuple(torque),  # type: ignore[arg-type]
-        force=s.force,
-        speed=s.vx,
-        degraded=degraded,
-        reset=reset,
-        resets=resets,
-        free_rolling=free,
-    )
+    return Estimate(s.t, tuple(torque), s.force, s.vx, degraded, reset, resets, free)  # type: ignore[arg-type]
 
 
 def _check4(name: str, values: Sequence[float]) -> Vec4:
     if len(values) != 4:
         raise ValueError(f"{name} needs 4 values (FL, FR, RL, RR), got {len(values)}")
-    out = tuple(float(v) for v in values)
-    if not all(math.isfinite(v) for v in out):
+    a, b, c, d = values
+    out = (float(a), float(b), float(c), float(d))
+    if not math.isfinite(out[0] + out[1] + out[2] + out[3]):
         raise ValueError(f"{name} must be finite, got {out}")
-    return out  # type: ignore[return-value]
+    return out
 
 
 class Observer:
@@ -426,7 +500,7 @@ class Observer:
             s, reset, free = initial_state(p, t, om, fz), True, (False,) * 4
             self.resets += 1
         else:
-            s, free = step(p, s, t, om, fz, brake)  # type: ignore[assignment]
+            s, free = step(p, s, t, om, fz, brake)
             reset = False
             if not _finite(s):
                 s, reset, free = initial_state(p, t, om, fz), True, (False,) * 4
@@ -434,7 +508,7 @@ class Observer:
                 if not _finite(s):  # cannot happen for finite inputs; never emit NaN
                     raise ArithmeticError("observer initialisation is not finite")
         self.state = s
-        est = output(p, s, reset, self.resets, free)  # type: ignore[arg-type]
+        est = output(p, s, reset, self.resets, free)
         self._last = est
         return est
 

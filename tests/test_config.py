@@ -1,0 +1,106 @@
+"""Configuration: one pass, every error with its key path; check-config CLI."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from torque_observer.cli import main
+from torque_observer.config import DEFAULT_CONFIG, load_config, parse_config
+from torque_observer.errors import ConfigError
+from torque_observer.model import SURFACES, Burckhardt
+
+
+def default_tree() -> dict:
+    return yaml.safe_load(DEFAULT_CONFIG.read_text())
+
+
+def errors_of(tree) -> dict[str, str]:
+    with pytest.raises(ConfigError) as info:
+        parse_config(tree, "test.yaml")
+    return dict(info.value.errors)
+
+
+def test_default_config_describes_a_passenger_car():
+    cfg = load_config(DEFAULT_CONFIG)
+    v = cfg.vehicle
+    assert 1100 <= v.mass <= 1500 and 0.30 <= v.free_radius <= 0.35
+    assert all(1.0 <= i <= 1.7 for i in v.wheel_inertia)
+    assert 150e3 <= v.vertical_stiffness <= 220e3
+    assert cfg.tire.front == SURFACES["dry_asphalt"] and cfg.observer.theta == 700.0
+    assert v.driven == (True, True, False, False)
+
+
+def test_every_error_is_reported_with_its_key_path_in_one_pass():
+    tree = default_tree()
+    tree["vehicle"]["mass"] = -3
+    tree["vehicle"]["drivetrain"] = "4wd"
+    tree["vehicle"]["wheel_inertia"] = [1.2, 1.2, 1.2]
+    tree["tire"] = {"surface": "gravel"}
+    tree["observer"]["theta"] = "fast"
+    tree["observer"]["thetaa"] = 5
+    tree["extra"] = 1
+    errs = errors_of(tree)
+    assert "must be > 0" in errs["vehicle.mass"]
+    assert "awd, fwd, rwd" in errs["vehicle.drivetrain"]
+    assert "four" in errs["vehicle.wheel_inertia"]
+    assert "dry_asphalt" in errs["tire.surface"]
+    assert "number" in errs["observer.theta"]
+    assert errs["observer.thetaa"] == "unknown key"
+    assert errs["extra"] == "unknown key"
+    assert len(errs) == 7
+
+
+def test_missing_sections_and_keys_are_named():
+    errs = errors_of({"vehicle": {"mass": 1000}})
+    assert errs["vehicle.free_radius"] == "is required"
+    assert errs["vehicle.drivetrain"] == "is required"
+    assert "is required" in errs["tire"]
+
+
+def test_per_wheel_inertia_and_per_axle_tyres():
+    tree = default_tree()
+    tree["vehicle"]["wheel_inertia"] = [1.1, 1.2, 1.3, 1.4]
+    tree["tire"] = {"front": {"c1": 1.0, "c2": 20.0, "c3": 0.5}, "rear": {"surface": "snow"}}
+    cfg = parse_config(tree)
+    assert cfg.vehicle.wheel_inertia == (1.1, 1.2, 1.3, 1.4)
+    assert cfg.tire.per_wheel == (Burckhardt(1.0, 20.0, 0.5),) * 2 + (SURFACES["snow"],) * 2
+
+
+def test_tyre_law_conflicts_are_errors():
+    tree = default_tree()
+    tree["tire"] = {"surface": "snow", "c1": 1.0}
+    assert "not both" in errors_of(tree)["tire.c1"]
+    tree["tire"] = {"front": {"surface": "snow"}, "rear": {"c1": 1.0, "c2": 20.0}}
+    assert errors_of(tree)["tire.rear.c3"] == "is required"
+    tree["tire"] = {"front": {"surface": "snow"}}
+    assert "is required" in errors_of(tree)["tire.rear"]
+
+
+def test_nan_and_bool_are_not_numbers():
+    tree = default_tree()
+    tree["vehicle"]["mass"] = float("nan")
+    tree["vehicle"]["free_radius"] = True
+    errs = errors_of(tree)
+    assert "finite" in errs["vehicle.mass"] and "number" in errs["vehicle.free_radius"]
+
+
+def test_check_config_cli(tmp_path: Path, capsys):
+    assert main(["check-config", str(DEFAULT_CONFIG)]) == 0
+    out = capsys.readouterr().out
+    assert "theta: 700.0" in out and "drivetrain: fwd" in out
+    bad = tmp_path / "bad.yaml"
+    tree = default_tree()
+    tree["observer"]["rate_hz"] = 0
+    tree["vehicle"]["foo"] = 1
+    bad.write_text(yaml.safe_dump(tree))
+    assert main(["check-config", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "observer.rate_hz: must be >= 1" in err and "vehicle.foo: unknown key" in err
+    assert main(["check-config", str(tmp_path / "missing.yaml")]) == 1
+    assert "cannot read" in capsys.readouterr().err
+    (tmp_path / "broken.yaml").write_text("vehicle: [\n")
+    assert main(["check-config", str(tmp_path / "broken.yaml")]) == 1
+    assert "not valid YAML" in capsys.readouterr().err

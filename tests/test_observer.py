@@ -1,0 +1,372 @@
+"""The observer against a finely integrated twin of its own model (seed eq. 7).
+
+The twin integrates exactly the equations the observer assumes, so these tests measure the
+numerics: discretisation, sample timing, rate invariance, the drivetrain logic. Accuracy against
+the independent simulator is measured elsewhere (tests/daemon, tests/sim, evaluate).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from torque_observer import Observer, load_config
+from torque_observer.config import DEFAULT_CONFIG, Config
+from torque_observer.model import SURFACES, Burckhardt
+from twin import TwinRun, ramp, run_observer, simulate
+
+BASE = load_config(DEFAULT_CONFIG)
+
+
+def cfg_with(drivetrain: str = "awd", theta: float = 700.0, **vehicle) -> Config:
+    return dataclasses.replace(
+        BASE,
+        vehicle=dataclasses.replace(BASE.vehicle, drivetrain=drivetrain, **vehicle),
+        observer=dataclasses.replace(BASE.observer, theta=theta),
+    )
+
+
+def subsample(run: TwinRun, every: int) -> TwinRun:
+    s = slice(None, None, every)
+    return TwinRun(run.t[s], run.omega[s], run.load[s], run.torque[s], run.force[s], run.vx[s])
+
+
+def no_drive(t):
+    return (0.0, 0.0, 0.0, 0.0)
+
+
+def braking_loads(t):
+    f = ramp(t, 0.5, 0.9, 0, 1)
+    return (4120 + 888 * f, 4120 + 888 * f, 2747 - 888 * f, 2747 - 888 * f)
+
+
+def steady_brake(t):
+    f = ramp(t, 0.5, 0.8, 0, 1)
+    return (1000 * f, 1000 * f, 250 * f, 250 * f)
+
+
+def stepped_brake(t):
+    # brake steps both ways: apply, release partly, re-apply harder, release
+    f = 0.2 + 0.8 * ramp(t, 0.5, 0.55, 0, 1) - 0.5 * ramp(t, 1.5, 1.55, 0, 1)
+    f += 0.6 * ramp(t, 2.5, 2.55, 0, 1) - 0.9 * ramp(t, 3.5, 3.55, 0, 1)
+    return (900 * f, 900 * f, 300 * f, 300 * f)
+
+
+def locking_brake(t):
+    # FL brake far beyond what the tyre can transmit from t = 1 s: that wheel locks
+    f = ramp(t, 0.3, 0.5, 0, 1)
+    return (3500 * ramp(t, 1.0, 1.1, 0, 1) + 700 * f, 700 * f, 250 * f, 250 * f)
+
+
+def accel_drive(t):
+    f = ramp(t, 0.3, 0.6, 0, 1) * (1 - 0.9 * ramp(t, 2.0, 2.1, 0, 1))
+    return (900 * f, 900 * f, 0.0, 0.0)
+
+
+def accel_loads(t):
+    f = ramp(t, 0.3, 0.7, 0, 1)
+    return (4120 - 700 * f, 4120 - 700 * f, 2747 + 700 * f, 2747 + 700 * f)
+
+
+@pytest.fixture(scope="module")
+def braking_1k() -> TwinRun:
+    return simulate(cfg_with(), 27.8, 4.0, no_drive, steady_brake, braking_loads, 1000.0)
+
+
+@pytest.fixture(scope="module")
+def steps_100() -> TwinRun:
+    return simulate(cfg_with(), 27.8, 4.2, no_drive, stepped_brake, braking_loads, 100.0)
+
+
+@pytest.fixture(scope="module")
+def locking_100() -> TwinRun:
+    return simulate(cfg_with(), 25.0, 2.5, no_drive, locking_brake, braking_loads, 100.0)
+
+
+def settled(t: np.ndarray, events: list, settle: float = 0.1, start: float = 0.3):
+    """Mask of samples outside each torque transient and ``settle`` s after it.
+
+    An event is a time (a step) or a ``(begin, end)`` pair (a ramp).
+    """
+    m = t > start
+    for ev in events:
+        t0, t1 = ev if isinstance(ev, tuple) else (ev, ev)
+        m &= ~((t >= t0) & (t < t1 + settle))
+    return m
+
+
+def wheel_peaks(run: TwinRun) -> np.ndarray:
+    """Each wheel's peak |torque|; a wheel that carries (almost) none is judged on the car's."""
+    own = np.abs(run.torque).max(axis=0)
+    return np.where(own < 0.1 * own.max(), own.max(), own)
+
+
+def assert_recovers(run: TwinRun, cfg: Config, mask, tol_pct=0.5, v_tol=0.05, brake=None):
+    tq, _, sp, _ = run_observer(Observer(cfg), run, brake)
+    peak = wheel_peaks(run)
+    err = np.abs(tq - run.torque)[mask].max(axis=0)
+    assert np.all(err <= tol_pct / 100 * peak), (err, peak)
+    assert np.abs(sp - run.vx)[run.t > 0.2].max() <= v_tol
+    return tq, sp
+
+
+def test_steady_braking_recovers_torques_and_speed(braking_1k):
+    run = subsample(braking_1k, 10)  # 100 Hz
+    tq, _ = assert_recovers(run, cfg_with(), settled(run.t, [(0.5, 0.8)]))
+    # and the errors are far below the limit, not just within it
+    m = run.t > 1.0
+    assert np.abs(tq - run.torque)[m].mean() < 0.5
+
+
+def test_brake_steps_both_ways(steps_100):
+    steps = [(0.5, 0.55), (1.5, 1.55), (2.5, 2.55), (3.5, 3.55)]
+    assert_recovers(steps_100, cfg_with(), settled(steps_100.t, steps))
+
+
+def test_locking_wheel(locking_100):
+    run = locking_100
+    assert run.omega[-1, 0] < 0.5  # the FL wheel did lock in the twin
+    assert run.omega[-1, 1] > 30
+    assert_recovers(run, cfg_with(), settled(run.t, [(0.3, 0.5), (1.0, 1.1)], settle=0.25))
+
+
+def test_acceleration_awd_without_mismatch():
+    run = simulate(cfg_with(), 5.0, 3.0, accel_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+    assert run.vx[-1] > 9.0
+    assert_recovers(run, cfg_with(), settled(run.t, [(0.3, 0.6), (2.0, 2.1)], settle=0.35))
+
+
+@pytest.mark.parametrize("rate", [50, 100, 200, 1000])
+def test_each_rate_recovers(braking_1k, rate):
+    run = subsample(braking_1k, 1000 // rate)
+    # slower rates integrate the implicit speed with a longer step: the speed tolerance holds
+    assert_recovers(run, cfg_with(), settled(run.t, [(0.5, 0.8)], settle=0.2))
+
+
+def test_rate_invariance(braking_1k):
+    """Estimates at 50, 100, 200 and 1000 Hz agree at common times (theta = 700 1/s)."""
+    out = {}
+    for rate in (50, 100, 200, 1000):
+        run = subsample(braking_1k, 1000 // rate)
+        tq, _, sp, _ = run_observer(Observer(cfg_with()), run)
+        k = rate // 50
+        out[rate] = (tq[::k], sp[::k])
+    t = braking_1k.t[::20]
+    m = t > 0.3
+    peak = np.abs(braking_1k.torque).max()
+    for rate in (50, 100, 200):
+        assert np.abs(out[rate][0] - out[1000][0])[m].max() < 0.005 * peak
+        assert np.abs(out[rate][1] - out[1000][1])[m].max() < 0.05
+
+
+def held(run: TwinRun, delta: float = 1e-6) -> TwinRun:
+    """The samples as a staircase: each value held over the interval it ends (what a tick that
+    uses the latest sample over the period before it does), i.e. misaligned by half a sample."""
+    t = np.repeat(run.t, 2)
+    t[0::2] = np.concatenate([[run.t[0] - delta], run.t[:-1] + delta])
+    rep = lambda a: np.repeat(a, 2, axis=0)  # noqa: E731
+    return TwinRun(t, rep(run.omega), rep(run.load), rep(run.torque), rep(run.force), rep(run.vx))
+
+
+def test_half_sample_misalignment_bias_is_gone(braking_1k):
+    """Integrating consistently with the sample times removes the bias of a half-sample shift.
+
+    The control (each sample held over the interval it ends) must show a bias of several
+    percent, or this test proves nothing.
+    """
+    run = subsample(braking_1k, 10)  # 100 Hz
+    m = (run.t > 1.2) & (run.t < 3.5)
+    ref = np.abs(run.torque[m]).mean(axis=0)
+    tq, _, _, _ = run_observer(Observer(cfg_with()), run)
+    bias = np.abs((tq - run.torque)[m].mean(axis=0)) / ref
+    assert np.all(bias < 0.001), bias
+    stair = held(run)
+    tq_h, _, _, _ = run_observer(Observer(cfg_with()), stair)
+    mh = np.repeat(m, 2)
+    bias_h = np.abs((tq_h - stair.torque)[mh].mean(axis=0)) / ref
+    assert np.all(bias_h > 0.02), bias_h  # several percent on every wheel
+
+
+@pytest.mark.parametrize("period", [0.001, 0.005, 0.01, 0.02, 0.05])
+@pytest.mark.parametrize("theta", [50.0, 700.0, 2000.0])
+def test_stable_for_any_period_and_theta(braking_1k, period, theta):
+    every = round(period * 1000)
+    run = subsample(braking_1k, every)
+    tq, _, sp, _ = run_observer(Observer(cfg_with(theta=theta)), run)
+    assert np.isfinite(tq).all() and np.isfinite(sp).all()
+    m = run.t > max(0.3, 30.0 / theta) + 0.6
+    peak = np.abs(run.torque).max()
+    # bounded and accurate once settled; slow tunings lag ramps, so check the steady part
+    steady = m & (run.t > 1.2)
+    assert np.abs(tq - run.torque)[steady].max() < 0.01 * peak
+    assert np.abs(sp - run.vx)[run.t > 0.3].max() < 0.15
+
+
+MISMATCH = dataclasses.replace(
+    BASE.tire, front=Burckhardt(1.2801 * 0.85, 23.99 * 1.3, 0.52)
+)  # the truth's front tyres differ from what the observer believes
+
+
+@pytest.fixture(scope="module")
+def fwd_accel_mismatch() -> TwinRun:
+    truth = dataclasses.replace(cfg_with("fwd"), tire=MISMATCH)
+    return simulate(truth, 5.0, 4.0, accel_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+
+
+def test_fwd_acceleration_removes_phantom_rear_torque(fwd_accel_mismatch):
+    """The seed's Fig. 12: 4 unknown torques on a front-driven car show a phantom rear torque;
+    declaring the drivetrain removes it (here with a tyre-model mismatch on the driven axle)."""
+    run = fwd_accel_mismatch
+    m = settled(run.t, [(0.3, 0.6), (2.0, 2.1)], settle=0.5)
+    tq_awd, _, _, _ = run_observer(Observer(cfg_with("awd")), run)
+    tq_fwd, _, sp, _ = run_observer(Observer(cfg_with("fwd")), run)
+    phantom_awd = np.abs(tq_awd[:, 2:])[m].max()
+    phantom_fwd = np.abs(tq_fwd[:, 2:])[m].max()
+    assert phantom_awd > 25  # the mismatch does show as phantom rear torque in awd
+    assert phantom_fwd < 20  # the goal of the issue
+    assert phantom_fwd < 0.5 * phantom_awd
+    # and the driven wheels get the tyre mismatch corrected by the free-rolling reference
+    front_awd = np.abs(tq_awd[:, :2] - run.torque[:, :2])[m].mean()
+    front_fwd = np.abs(tq_fwd[:, :2] - run.torque[:, :2])[m].mean()
+    assert front_fwd < 0.6 * front_awd
+    assert np.abs(sp - run.vx)[run.t > 0.3].max() < 0.05
+
+
+def test_fwd_with_brake_status_in_acceleration(fwd_accel_mismatch):
+    run = fwd_accel_mismatch
+    m = settled(run.t, [(0.3, 0.6), (2.0, 2.1)], settle=0.5)
+    brake = np.zeros(len(run.t), dtype=bool)
+    tq, _, _, _ = run_observer(Observer(cfg_with("fwd")), run, brake)
+    assert np.abs(tq[:, 2:])[m].max() < 20
+
+
+@pytest.mark.parametrize("with_status", [False, True])
+def test_fwd_rear_brake_torques_estimated_as_well_as_awd(steps_100, with_status):
+    run = steps_100
+    m = settled(run.t, [(0.5, 0.55), (1.5, 1.55), (2.5, 2.55), (3.5, 3.55)])
+    brake = np.ones(len(run.t), dtype=bool) if with_status else None
+    tq_awd, _, _, _ = run_observer(Observer(cfg_with("awd")), run)
+    tq_fwd, _, _, _ = run_observer(Observer(cfg_with("fwd")), run, brake)
+    err_awd = np.abs(tq_awd - run.torque)[m].mean(axis=0)
+    err_fwd = np.abs(tq_fwd - run.torque)[m].mean(axis=0)
+    peak = wheel_peaks(run)
+    assert np.all(err_fwd[2:] <= err_awd[2:] + 0.001 * peak[2:])
+    assert np.all(np.abs(tq_fwd - run.torque)[m].max(axis=0) <= 0.005 * peak)
+
+
+def test_undriven_wheel_torque_only_brakes():
+    obs = Observer(cfg_with("fwd"))
+    # a rear wheel accelerating on its own is impossible: it must not be reported as driving
+    obs.update(0.0, [60, 60, 60, 60], [4000, 4000, 3000, 3000])
+    for k in range(1, 50):
+        est = obs.update(0.01 * k, [60, 60, 60 + 0.2 * k, 60], [4000, 4000, 3000, 3000])
+        assert est.torque[2] <= 0.0
+
+
+def test_standstill_hold_and_reversing_stay_finite_and_flag_degraded():
+    cfg = cfg_with("fwd")
+    obs = Observer(cfg)
+    load = [4000, 4000, 3000, 3000]
+    est = obs.update(0.0, [3.0] * 4, load)
+    assert est.degraded and est.reset  # just initialised
+    t, w = 0.0, 3.0
+    seen = []
+    for _ in range(600):  # decelerate to standstill, rest, then reverse slowly
+        t += 0.01
+        w = max(w - 0.1, 0.0) if t < 3.0 else max(w - 0.01, -2.0)
+        est = obs.update(t, [w] * 4, load)
+        seen.append(est)
+        assert all(np.isfinite(est.torque)) and np.isfinite(est.speed)
+        assert all(np.isfinite(est.force))
+    rest = [e for e in seen if 1.0 < e.t < 3.0]
+    assert all(e.degraded for e in rest)
+    assert max(abs(e.speed) for e in rest) < 0.05
+    assert max(abs(x) for e in rest for x in e.torque) < 50.0  # no chatter at rest
+    assert seen[-1].speed < -0.3  # it follows the car backwards
+    assert seen[-1].resets == 0
+
+
+def test_init_from_first_measurement_and_reset():
+    obs = Observer(cfg_with("fwd"))
+    omega = [70.0, 70.0, 69.0, 69.0]
+    est = obs.update(1.0, omega, [4000, 4000, 3000, 3000])
+    rr = 0.31 - 0.28 * 3000 / 200e3
+    assert est.speed == pytest.approx(69.0 * rr)  # from the undriven wheels
+    assert est.reset and est.resets == 0
+    assert obs.update(1.0, omega, [4000] * 4) is est  # not later: nothing changes
+    obs.reset()
+    assert obs.estimate is None
+    est2 = obs.update(1.01, [10.0] * 4, [4000] * 4)
+    assert est2.reset and est2.speed == pytest.approx(10.0 * (0.31 - 0.28 * 4000 / 200e3))
+
+
+def test_long_gap_reinitialises_and_counts():
+    obs = Observer(cfg_with())
+    obs.update(0.0, [50.0] * 4, [4000] * 4)
+    obs.update(0.01, [50.0] * 4, [4000] * 4)
+    est = obs.update(2.0, [30.0] * 4, [4000] * 4)
+    assert est.reset and est.resets == 1 and est.degraded
+
+
+def test_non_finite_state_is_caught_and_reset(monkeypatch):
+    from torque_observer import observer as mod
+
+    obs = Observer(cfg_with())
+    obs.update(0.0, [50.0] * 4, [4000] * 4)
+    real = mod.step
+
+    def poisoned(*a, **k):
+        s, free = real(*a, **k)
+        return s._replace(vx=float("nan")), free
+
+    monkeypatch.setattr(mod, "step", poisoned)
+    est = obs.update(0.01, [50.0] * 4, [4000] * 4)
+    assert est.reset and est.resets == 1 and np.isfinite(est.speed)
+
+
+def test_bad_inputs_raise_clear_errors():
+    obs = Observer(cfg_with())
+    with pytest.raises(ValueError, match="omega needs 4"):
+        obs.update(0.0, [1.0, 2.0, 3.0], [4000] * 4)
+    with pytest.raises(ValueError, match="load must be finite"):
+        obs.update(0.0, [1.0] * 4, [4000, float("nan"), 1, 1])
+    with pytest.raises(ValueError, match="t must be finite"):
+        obs.update(float("inf"), [1.0] * 4, [4000] * 4)
+
+
+physical_inputs = st.lists(
+    st.tuples(
+        st.floats(1e-4, 0.2),  # time step [s]
+        st.lists(st.floats(-300.0, 300.0), min_size=4, max_size=4),  # omega [rad/s]
+        st.lists(st.floats(0.0, 20_000.0), min_size=4, max_size=4),  # load [N]
+        st.sampled_from([None, True, False]),
+    ),
+    min_size=1,
+    max_size=30,
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    physical_inputs,
+    st.sampled_from(["awd", "fwd", "rwd"]),
+    st.floats(50.0, 2000.0),
+    st.sampled_from(list(SURFACES)),
+)
+def test_random_physical_inputs_never_give_non_finite_outputs(seq, drivetrain, theta, surface):
+    law = SURFACES[surface]
+    cfg = dataclasses.replace(
+        cfg_with(drivetrain, theta), tire=dataclasses.replace(BASE.tire, front=law, rear=law)
+    )
+    obs = Observer(cfg)
+    t = 0.0
+    for dt, omega, load, brake in seq:
+        t += dt
+        est = obs.update(t, omega, load, brake)
+        values = (*est.torque, *est.force, est.speed)
+        assert all(math.isfinite(v) for v in values), (est, omega, load)
