@@ -310,6 +310,8 @@ def write_job(results: Path, argv: list[str], cwd: Path, venv: Path, guest_timeo
         "VCAN_VM_MODE": mode,
         "CI": os.environ.get("CI", ""),
     }
+    if not sys.stdout.isatty():
+        env["PY_COLORS"] = "0"  # the guest console is a tty; a CI log is not
     lines = ["#!/bin/sh", "# written by tools/vcanvm.py; run by tools/guest/init inside the chroot"]
     lines += [f"export {k}={shlex.quote(v)}" for k, v in env.items()]
     lines.append(f"cd {shlex.quote(str(cwd))} || exit 126")
@@ -471,6 +473,7 @@ def main(argv: list[str] | None = None) -> int:
     if extra and not args.pytest:
         p.error(f"unrecognised arguments {extra}; put the command after --")
     install = not args.no_install
+    args.venv = args.venv.absolute()
 
     try:
         if args.check:

@@ -193,8 +193,8 @@ def test_link_down_then_up_keeps_running_and_recovers(session: Session, db) -> N
         t_down = time.time()
         time.sleep(1.0)
         assert session.daemon.alive(), f"daemon died on link down:\n{session.daemon.log()}"
+        t_up = time.time()  # before the call: frames stamped after it may already be "up"
         ip("link", "set", CHANNEL, "up")
-        t_up = time.time()
         time.sleep(0.7)     # inputs stale: the daemon must say so on the bus
         feeder.resume()
         t_resume = time.time()
