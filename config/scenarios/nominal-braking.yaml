@@ -10,7 +10,7 @@ driver:
   start: 1.0             # s
   ramp: 0.3              # s
 sensors:                 # realistic but modest; every block can be switched off (enabled: false)
-  wheel_speed: {enabled: true, teeth: 48, timer_resolution: 1.0e-6, pitch_error: 0.002,
+  wheel_speed: {enabled: true, teeth: 48, timer_resolution: 1.0e-6, pitch_error: 0.001,
                 min_speed: 1.5, window: 0.005, noise: 0.0}
   load: {enabled: true, noise: 20.0}
   frames: {enabled: true, jitter: 1.0e-4, drop_rate: 0.001, latency: 0.001}

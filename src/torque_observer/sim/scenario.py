@@ -50,7 +50,7 @@ class WheelSpeedSensor:
     enabled: bool = True
     teeth: int = 48  #: teeth per revolution
     timer_resolution: float = 1e-6  #: edge time-stamp resolution [s]
-    pitch_error: float = 0.002  #: standard deviation of each tooth's pitch, relative [-]
+    pitch_error: float = 0.001  #: standard deviation of each tooth's pitch, relative [-]
     min_speed: float = 1.5  #: below this the sensor reads 0 [rad/s]
     window: float = 0.005  #: edges within this window before the sample are averaged [s]
     noise: float = 0.0  #: additive Gaussian noise, standard deviation [rad/s]

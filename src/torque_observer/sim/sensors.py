@@ -24,9 +24,19 @@ from .vehicle import SimResult
 
 
 def tooth_edges(
-    time: np.ndarray, angle: np.ndarray, spec: WheelSpeedSensor, rng: np.random.Generator
+    time: np.ndarray,
+    angle: np.ndarray,
+    spec: WheelSpeedSensor,
+    rng: np.random.Generator,
+    omega0: float = 0.0,
 ) -> np.ndarray:
-    """Edge time stamps [s] (quantised to the timer) for one wheel's angle history [rad]."""
+    """Edge time stamps [s] (quantised to the timer) for one wheel's angle history [rad].
+
+    The wheel is taken to have turned at ``omega0`` [rad/s] for one second before the history
+    starts, so that the first samples already see edges.
+    """
+    time = np.concatenate(([time[0] - 1.0], time))
+    angle = np.concatenate(([angle[0] - max(omega0, 0.0) * 1.0], angle))
     n = spec.teeth
     pitch = 2.0 * math.pi / n
     err = rng.normal(0.0, spec.pitch_error, n)
@@ -84,7 +94,7 @@ def measure_wheel_speeds(
     noise_rng, pitch_rng = rng.spawn(2)
     for w in range(4):
         if spec.enabled:
-            edges = tooth_edges(sim.time, sim.angle[:, w], spec, pitch_rng)
+            edges = tooth_edges(sim.time, sim.angle[:, w], spec, pitch_rng, sim.omega[0, w])
             out[:, w] = wheel_speed_reading(edges, sample_times, spec)
         else:
             out[:, w] = np.interp(sample_times, sim.time, sim.omega[:, w])

@@ -316,7 +316,7 @@ def simulate(
             e_brake -= tb[i] * wm * h
             e_drive += ts[i] * wm * h
             e_rr -= (q[i] + rl[i] * fx[i]) * wm * h
-            e_slip += fx[i] * (vx - rl[i] * wm) * h
+            e_slip += fx[i] * (rl[i] * wm - vx) * h
             omega[i] = w_new
             phi[i] += h * wm
             s_new = w_new * re[i] - vx

@@ -1,0 +1,187 @@
+"""Physics of the reference vehicle, checked without the observer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from torque_observer.sim import load_scenario, simulate
+from torque_observer.sim.params import G
+from torque_observer.sim.tyre import SURFACES
+
+from .conftest import traffic_of
+
+
+def _settled_braking(sim):  # type: ignore[no-untyped-def]
+    """Samples once the stop is established: 1 s after the pedal, above 2 m/s."""
+    return (sim.time > 2.0) & (sim.vx > 2.0)
+
+
+def test_driver_holds_6_mps2_within_2_percent(nominal) -> None:  # type: ignore[no-untyped-def]
+    sim = nominal.sim
+    m = _settled_braking(sim)
+    assert m.sum() > 3000  # more than 3 s of established braking
+    decel = -sim.ax[m]
+    assert decel.mean() == pytest.approx(6.0, rel=0.02)
+    assert np.all(np.abs(decel - 6.0) < 0.02 * 6.0)
+
+
+def test_quasi_static_load_transfer_matches_mah_over_l(nominal) -> None:  # type: ignore[no-untyped-def]
+    sim = nominal.sim
+    ch = sim.params.chassis
+    m = _settled_braking(sim)
+    front = sim.load[:, 0] + sim.load[:, 1]
+    rear = sim.load[:, 2] + sim.load[:, 3]
+    static_front = ch.mass * G * ch.front_weight
+    expected = -ch.mass * sim.ax * ch.cg_height / ch.wheelbase  # > 0 when braking
+    ratio_front = (front[m] - static_front) / expected[m]
+    ratio_rear = (ch.mass * G * (1 - ch.front_weight) - rear[m]) / expected[m]
+    assert np.mean(ratio_front) == pytest.approx(1.0, abs=0.05)
+    assert np.mean(ratio_rear) == pytest.approx(1.0, abs=0.05)
+    # total load is conserved once the heave has settled
+    assert np.allclose(front[m] + rear[m], ch.mass * G, rtol=0.01)
+    # ...and it has its own dynamics: the load overshoots while the body pitches
+    onset = (sim.time > 1.0) & (sim.time < 2.0)
+    assert front[onset].max() > front[m].mean() + 100.0
+
+
+def test_static_split_from_cg_position(nominal) -> None:  # type: ignore[no-untyped-def]
+    sim = nominal.sim
+    ch = sim.params.chassis
+    assert sim.load[0, 0] == pytest.approx(0.5 * ch.mass * G * ch.cg_to_rear / ch.wheelbase)
+    assert sim.load[0, 2] == pytest.approx(0.5 * ch.mass * G * ch.cg_to_front / ch.wheelbase)
+
+
+def test_energy_balance_over_a_stop(nominal) -> None:  # type: ignore[no-untyped-def]
+    sim = nominal.sim
+    iw = np.array(sim.params.tyre.wheel_inertia)
+    m = sim.params.chassis.mass
+
+    def kinetic(k: int) -> float:
+        return 0.5 * m * sim.vx[k] ** 2 + 0.5 * float(np.sum(iw * sim.omega[k] ** 2))
+
+    e = sim.energy
+    lost = kinetic(0) - kinetic(-1)
+    assert sim.vx[-1] == pytest.approx(0.0, abs=1e-3)
+    dissipated = e["brakes"] + e["slip"] + e["rolling"] + e["aero"] - e["drive"]
+    assert dissipated == pytest.approx(lost, rel=0.02)
+    # every sink is there and positive; the brakes take most
+    assert e["brakes"] > 0.8 * lost
+    for key in ("slip", "rolling", "aero"):
+        assert e[key] > 0.005 * lost, key
+
+
+def test_a_locked_wheel_has_zero_speed_and_saturated_force() -> None:
+    tr = traffic_of("icy-road")
+    sim = tr.sim
+    locked = (sim.time > 5.7) & (sim.time < 6.5)
+    assert np.all(sim.omega[locked] == 0.0)
+    assert np.all(sim.vx[locked] > 2.0)  # still sliding along
+    mf = SURFACES["ice"]
+    for w in range(4):
+        sliding = np.array([mf.force(-1.0, fz) for fz in sim.load[locked, w]])
+        assert np.allclose(sim.force[locked, w], sliding, rtol=0.03), w
+        # the brake could hold more: the resultant torque is what holds the wheel, not capacity
+        capacity = sim.params.brakes.front_gain if w < 2 else sim.params.brakes.rear_gain
+        assert np.all(-sim.brake_torque[locked, w] < capacity * sim.pressure[locked])
+    # with the light pedal the wheels roll, and after the release they spin up again
+    assert np.all(sim.omega[(sim.time > 2.0) & (sim.time < 4.0)] > 10.0)
+    assert np.all(sim.omega[(sim.time > 7.5) & (sim.time < 8.0)] > 10.0)
+
+
+def test_road_limits_brake_torque_on_ice() -> None:
+    """REFERENCE.md s.2: on ice the road limits the front torque to ~60 N m."""
+    sim = traffic_of("icy-road").sim
+    locked = (sim.time > 5.7) & (sim.time < 6.5)
+    assert 40.0 < np.mean(-sim.torque[locked, 0]) < 75.0
+
+
+def test_worn_front_tyres_slip_more() -> None:
+    worn = traffic_of("worn-front-tires").sim
+    good = traffic_of("nominal-braking").sim
+    m = _settled_braking(good) & _settled_braking(worn)
+    assert np.mean(worn.slip[m, 0]) < 1.3 * np.mean(good.slip[m, 0])  # negative: more slip
+    assert np.mean(-worn.ax[m]) == pytest.approx(6.0, rel=0.02)
+
+
+def test_standstill_is_held_without_nan_or_chatter() -> None:
+    sim = traffic_of("low-speed-stop").sim
+    for arr in (sim.vx, sim.omega, sim.load, sim.torque, sim.force):
+        assert np.all(np.isfinite(arr))
+    stop = np.flatnonzero(sim.vx < 1e-3)[0]
+    t_stop = sim.time[stop]
+    assert 2.5 < t_stop < 4.0
+    rest = sim.time > t_stop + 1.0
+    assert np.all(sim.omega[rest] == 0.0)
+    assert np.max(np.abs(sim.vx[rest])) < 1e-3
+    assert np.ptp(sim.force[rest], axis=0).max() < 5.0  # N: no oscillation
+    assert np.ptp(sim.torque[rest], axis=0).max() < 2.0  # N m
+    # the sensor reads 0 at rest and the brake flag stays on
+    ws = traffic_of("low-speed-stop").samples["WheelSpeeds"]
+    at_rest = ws["sample_time"] > t_stop + 0.2
+    assert np.all(ws["WheelSpeed_FL"][at_rest] == 0.0)
+    assert np.all(sim.brake[rest] == 1.0)
+
+
+def test_every_scenario_is_finite() -> None:
+    for name in ("nominal-braking", "worn-front-tires", "brake-release", "low-speed-stop",
+                 "wet-road", "icy-road"):
+        sim = traffic_of(name).sim
+        for arr in (sim.vx, sim.omega, sim.load, sim.torque, sim.force):
+            assert np.all(np.isfinite(arr)), name
+
+
+def test_brake_release_steps_both_ways() -> None:
+    sim = traffic_of("brake-release").sim
+    t, tq = sim.time, sim.torque[:, 0]
+
+    def at(x: float) -> float:
+        return float(tq[np.searchsorted(t, x)])
+
+    assert at(0.9) == pytest.approx(0.0, abs=1.0)
+    assert at(2.0) < -400.0  # braking
+    assert at(3.0) == pytest.approx(0.0, abs=1.0)  # released
+    assert at(4.5) > 100.0  # driving
+    assert at(5.8) == pytest.approx(0.0, abs=1.0)
+    assert at(7.0) < -150.0
+    # a step: 90 % of the brake torque within 0.15 s of the pedal step (hydraulic lag 40 ms)
+    final = at(2.4)
+    rise = t[(t > 1.0) & (tq < 0.9 * final)][0]
+    assert 1.05 < rise < 1.2
+    # rear wheels of a front-driven car see no drive torque
+    assert np.all(np.abs(sim.drive[:, 2:]) == 0.0)
+
+
+@pytest.mark.slow
+def test_full_acceleration_shifts_gears_and_reaches_a_plausible_speed() -> None:
+    sim = traffic_of("full-acceleration").sim
+    gears = sim.gear[sim.gear > 0]
+    shifts = np.flatnonzero(np.diff(gears) != 0)
+    assert list(gears[shifts + 1]) == [2, 3, 4, 5]
+    v100 = sim.time[np.flatnonzero(sim.vx >= 100 / 3.6)[0]]
+    assert 7.0 < v100 < 12.0  # 0-100 km/h of a ~140 kW compact car
+    assert 40.0 < sim.vx[-1] < 60.0
+    # torque interruption during each shift: the driven wheels get (almost) nothing
+    shifting = sim.clutch == 3
+    assert shifting.sum() > 0.25 * 4 * 1000
+    assert np.all(np.abs(sim.drive[shifting, :2]) < 60.0)
+    # front-driven: the rear wheels are never driven, the front ones are
+    assert np.all(sim.drive[:, 2:] == 0.0)
+    assert sim.torque[:, 0].max() > 800.0
+    # traction control keeps the launch slip bounded after the first half second
+    launch = (sim.time > 1.2) & (sim.time < 3.5)
+    assert np.max(sim.slip[launch, 0]) < 0.3
+
+
+def test_simulation_step_converges() -> None:
+    """Halving the internal step changes the settled braking torque by < 0.5 %."""
+    from dataclasses import replace
+
+    sc = load_scenario("low-speed-stop")
+    p = sc.vehicle
+    fine = replace(p, integration=replace(p.integration, step=p.integration.step / 2))
+    a = simulate(p, sc.driver_model(), 2.5, sc.initial_speed)
+    b = simulate(fine, sc.driver_model(), 2.5, sc.initial_speed)
+    m = a.time > 2.0
+    assert np.allclose(a.torque[m], b.torque[m], rtol=0.005)
+    assert np.allclose(a.force[m], b.force[m], rtol=0.005, atol=2.0)
