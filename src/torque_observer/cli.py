@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("run", "the daemon: wheel speeds and loads in, estimates out, on a CAN bus"),
     "replay": ("replay", "a recorded CAN log through the daemon, estimate frames out"),
     "demo": ("demo", "the daemon against the simulator on an in-process bus, beside the truth"),
+    "inject": ("inject", "run a simulator scenario: frames to a bus or a log, truth CSV, plot"),
 }
 
 
