@@ -34,10 +34,10 @@ DRIVERS = ("deceleration", "throttle", "script")
 
 
 def scenario_error(errors: list[tuple[str, str]], source: str | None) -> ScenarioError:
-    """A :class:`ScenarioError` listing every ``(key_path, message)``; ``.errors`` keeps them."""
+    """A one-line :class:`ScenarioError` of every ``(key_path, message)``, kept in ``.errors``."""
     where = f"{source}: " if source else ""
-    lines = [f"{where}{p}: {m}" if p else f"{where}{m}" for p, m in errors]
-    err = ScenarioError("\n".join(lines) if lines else f"{where}invalid scenario")
+    parts = [f"{p}: {m}" if p else m for p, m in errors]
+    err = ScenarioError(where + ("; ".join(parts) if parts else "invalid scenario"))
     err.errors = list(errors)  # type: ignore[attr-defined]
     err.source = source  # type: ignore[attr-defined]
     return err
