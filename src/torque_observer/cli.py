@@ -22,6 +22,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "replay": ("replay", "a recorded CAN log through the daemon, estimate frames out"),
     "demo": ("demo", "the daemon against the simulator on an in-process bus, beside the truth"),
     "inject": ("inject", "run a simulator scenario: frames to a bus or a log, truth CSV, plot"),
+    "evaluate": ("evaluate", "scenarios through the replay path vs the truth: tables, plots"),
+    "calibrate": ("calibrate", "fit the tyre law (c1, c2, c3 per axle, radius) from known torques"),
 }
 
 

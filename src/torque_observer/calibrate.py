@@ -1,0 +1,446 @@
+"""Tyre calibration from a run with known torques (the seed's s.4.3 and Fig. 3), and the
+open-loop model check (its Figs. 6-7).
+
+Input: the measured wheel speeds and loads (a CAN log of the input frames, decoded with the
+configured mapping, exactly as the daemon decodes them) and a table of the known wheel torques
+and the reference vehicle speed (``time, vx, torque_FL .. torque_RR``; the injector's truth CSV, or
+a test-rig run with torque hubs and an optical speed sensor). For each wheel-speed sample
+(order FL, FR, RL, RR):
+
+* wheel acceleration ``domega/dt`` from the measured speeds (Savitzky-Golay derivative);
+* tyre force from the wheel equation (eq. 1/7), as the observer computes it:
+  ``Fx = (T - Iw domega/dt - M_rr) / Rl``, ``Rl = R0 - Fz/kz`` (eq. 2), so ``mu = Fx / Fz``;
+* slip (the corrected eq. 3) ``g = (omega Rr - vx) / max(|vx|, v_floor)``, ``Rr = R0 - 0.28 Fz/kz``
+  (eq. 4) with the reference ``vx``.
+
+:func:`fit` then fits the odd simplified Burckhardt law (eq. 6) per axle, ``c1, c2, c3`` front and
+rear, and optionally the effective radius (``R0`` and ``kz``, which set ``Rr`` and ``Rl``), with
+``scipy.optimize.least_squares`` (soft-L1 loss) on the mu residual. Samples below ``min_speed``
+(slip ill-conditioned), degraded wheel speeds (0 = below the sensor's range) and torque transients
+(where the tyre's relaxation makes force lag slip: the evaluation's definition) are left out.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import Config
+from .errors import TorqueObserverError
+from .model import ROLLING_RADIUS_FACTOR, WHEELS, Burckhardt, VehicleModel, friction
+
+AXLES = ("front", "rear")
+AXLE_OF = (0, 0, 1, 1)  #: wheel index -> axle index
+
+
+class CalibrationError(TorqueObserverError, ValueError):
+    """The inputs cannot be calibrated from (missing columns, too few usable samples)."""
+
+
+@dataclass
+class Samples:
+    """Measured wheel speeds and loads with the known torques, at the wheel-speed sample times.
+
+    ``t`` (n,) [s]; ``omega``, ``load``, ``torque`` (n, 4) [rad/s, N, N m]; ``vx`` (n,) [m/s]
+    reference speed.
+    """
+
+    t: np.ndarray
+    omega: np.ndarray
+    load: np.ndarray
+    torque: np.ndarray
+    vx: np.ndarray
+    truth_t: np.ndarray | None = None  #: the torque table's own times (transient detection)
+    truth_torque: np.ndarray | None = None
+
+
+def read_truth_csv(path: str | Path) -> dict[str, np.ndarray]:
+    """A truth table (CSV with a header) as column -> array."""
+    p = Path(path)
+    try:
+        with p.open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as err:
+        raise CalibrationError(f"cannot read {p}: {err.strerror or err}") from err
+    if len(rows) < 3:
+        raise CalibrationError(f"{p}: needs a header and at least two rows")
+    head = rows[0]
+    need = ["time", "vx", *(f"torque_{w}" for w in WHEELS)]
+    missing = [c for c in need if c not in head]
+    if missing:
+        raise CalibrationError(f"{p}: missing column(s) {', '.join(missing)}")
+    data = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
+    return {c: data[:, i] for i, c in enumerate(head)}
+
+
+def read_log_inputs(cfg: Config, path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Wheel-speed samples from a CAN log, decoded with the configured mapping (as the daemon does).
+
+    Returns ``(t (n,), omega (n, 4) [rad/s], load (n, 4) [N])`` with each wheel-speed frame paired
+    with the latest load frame before it (frames that fail to decode are skipped).
+    """
+    import can
+
+    from .codec import FrameError, resolve
+
+    mapping = resolve(cfg, outputs=False)
+    sp, ld = mapping.speeds, mapping.loads
+    p = Path(path)
+    if not p.exists():
+        raise CalibrationError(f"log {p} not found")
+    ts: list[float] = []
+    om: list[tuple[float, ...]] = []
+    lo: list[tuple[float, ...]] = []
+    last_load: tuple[float, ...] | None = None
+    with can.LogReader(str(p)) as reader:
+        for msg in reader:
+            if msg.is_error_frame or msg.is_remote_frame:
+                continue
+            try:
+                if msg.arbitration_id == ld.frame_id:
+                    last_load = ld.decode(msg.data)
+                elif msg.arbitration_id == sp.frame_id and last_load is not None:
+                    om.append(sp.decode(msg.data))
+                    lo.append(last_load)
+                    ts.append(float(msg.timestamp))
+            except FrameError:
+                continue
+    if len(ts) < 10:
+        raise CalibrationError(f"{p}: fewer than 10 wheel-speed samples with loads")
+    return np.array(ts), np.array(om), np.array(lo)
+
+
+def samples_from(
+    t: np.ndarray, omega: np.ndarray, load: np.ndarray, truth: Mapping[str, np.ndarray],
+    time_offset: float = 0.0,
+) -> Samples:
+    """Pair measured samples with the torque table (interpolated at ``t - time_offset``)."""
+    tt = np.asarray(truth["time"], dtype=float)
+    tq_tab = np.column_stack([np.asarray(truth[f"torque_{w}"], dtype=float) for w in WHEELS])
+    tq = np.column_stack([np.interp(t - time_offset, tt, tq_tab[:, i]) for i in range(4)])
+    vx = np.interp(t - time_offset, tt, np.asarray(truth["vx"], dtype=float))
+    return Samples(t=np.asarray(t, dtype=float), omega=np.asarray(omega, dtype=float),
+                   load=np.asarray(load, dtype=float), torque=tq, vx=vx,
+                   truth_t=tt + time_offset, truth_torque=tq_tab)
+
+
+def wheel_acceleration(t: np.ndarray, omega: np.ndarray, window: float = 0.05) -> np.ndarray:
+    """``domega/dt`` [rad/s^2] (n, 4): Savitzky-Golay (quadratic) over ~``window`` seconds."""
+    from scipy.signal import savgol_filter
+
+    dt = float(np.median(np.diff(t)))
+    n = max(5, round(window / dt) | 1)
+    if n >= len(t):
+        return np.gradient(omega, t, axis=0)
+    return np.asarray(savgol_filter(omega, n, 2, deriv=1, delta=dt, axis=0))
+
+
+@dataclass
+class Fit:
+    """A calibration result."""
+
+    front: Burckhardt
+    rear: Burckhardt
+    free_radius: float  #: [m]
+    vertical_stiffness: float  #: [N/m]
+    rms: float  #: RMS of the mu residual over the used samples [-]
+    r2: float  #: coefficient of determination of mu [-]
+    rms_axle: tuple[float, float]
+    r2_axle: tuple[float, float]
+    n_used: int
+    fit_radius: bool
+    prior_rms: float  #: the same residual with the configuration's own law (uncalibrated)
+    prior_r2: float
+    # for plots
+    slip: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4)))
+    mu: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4)))
+    used: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4), dtype=bool))
+
+    def snippet(self, comment: str = "") -> str:
+        """A YAML snippet for the observer configuration (merge into the vehicle and tire keys)."""
+        lines = [f"# {c}" for c in comment.splitlines()] if comment else []
+        lines.append(f"# fit: RMS mu residual {self.rms:.4f} (uncalibrated {self.prior_rms:.4f}), "
+                     f"R^2 {self.r2:.4f} (uncalibrated {self.prior_r2:.4f}), "
+                     f"{self.n_used} wheel samples")
+        if self.fit_radius:
+            lines += ["vehicle:",
+                      f"  free_radius: {self.free_radius:.5f}        # m, effective R0",
+                      f"  vertical_stiffness: {self.vertical_stiffness:.1f}  # N/m, effective kz"]
+        lines.append("tire:")
+        for name, law in (("front", self.front), ("rear", self.rear)):
+            lines.append(f"  {name}: {{c1: {law.c1:.5f}, c2: {law.c2:.4f}, c3: {law.c3:.5f}}}")
+        return "\n".join(lines) + "\n"
+
+
+def _slip_mu(
+    s: Samples, domega: np.ndarray, cfg: Config, r0: float, kz: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(slip, measured mu) per sample and wheel for a given effective R0 [m] and kz [N/m]."""
+    v = cfg.vehicle
+    iw = np.asarray(v.wheel_inertia, dtype=float)
+    fz = np.maximum(s.load, 1.0)
+    rl = r0 - fz / kz
+    rr = r0 - ROLLING_RADIUS_FACTOR * fz / kz
+    m_rr = v.rolling_resistance * fz * rl * np.tanh(s.omega / 1.0)
+    fx = (s.torque - iw * domega - m_rr) / rl
+    den = np.maximum(np.abs(s.vx), cfg.observer.v_floor)[:, None]
+    g = (s.omega * rr - s.vx[:, None]) / den
+    return g, fx / fz
+
+
+def _mu_law(g: np.ndarray, law: Burckhardt) -> np.ndarray:
+    a = np.abs(g)
+    return np.sign(g) * (law.c1 * -np.expm1(-law.c2 * a) - law.c3 * a)
+
+
+def usable(s: Samples, min_speed: float = 3.0) -> np.ndarray:
+    """(n, 4) mask: moving, wheel speed measured (> 0), outside torque transients."""
+    from .evaluate import transient_mask
+
+    ok = (np.abs(s.vx) >= min_speed)[:, None] & (s.omega > 0.0) & np.isfinite(s.torque)
+    if s.truth_t is not None and s.truth_torque is not None:
+        ok &= ~transient_mask(s.t, s.truth_t, s.truth_torque)[:, None]
+    # the first and last samples' derivative is one-sided
+    ok[:3] = False
+    ok[-3:] = False
+    return ok
+
+
+def _r2(res: np.ndarray, y: np.ndarray) -> float:
+    ss = float(np.sum((y - y.mean()) ** 2))
+    return 1.0 - float(np.sum(res**2)) / ss if ss > 0 else math.nan
+
+
+def fit(
+    s: Samples, cfg: Config, *, fit_radius: bool = False, min_speed: float = 5.0,
+    max_slip: float = 0.5, prior_weight: float = 0.3,
+) -> Fit:
+    """Fit ``c1, c2, c3`` per axle (and optionally ``R0``, ``kz``) to the run ``s``.
+
+    One run usually covers a few operating points (a steady stop: zero and one braking slip), where
+    the three coefficients are not separately identifiable; a weak prior towards the configured
+    law (``prior_weight`` per coefficient, on log c1, log c2 and c3) decides what the data leave
+    open, and costs next to nothing where the data speak.
+    """
+    from scipy.optimize import least_squares
+
+    domega = wheel_acceleration(s.t, s.omega)
+    base = usable(s, min_speed)
+    r0_0, kz_0 = cfg.vehicle.free_radius, cfg.vehicle.vertical_stiffness
+    g0, mu0 = _slip_mu(s, domega, cfg, r0_0, kz_0)
+    base &= np.abs(g0) <= max_slip
+    if base.sum() < 20:
+        raise CalibrationError(f"only {int(base.sum())} usable wheel samples (need 20): the run "
+                               f"needs more time above {min_speed:g} m/s outside torque steps")
+    laws = (cfg.tire.front, cfg.tire.rear)
+    x0 = [laws[0].c1, laws[0].c2, laws[0].c3, laws[1].c1, laws[1].c2, laws[1].c3]
+    lo = [0.05, 1.0, 0.0] * 2
+    hi = [3.0, 500.0, 3.0] * 2
+    if fit_radius:
+        x0 += [1.0, 1.0]  # relative R0 and kz
+        lo += [0.97, 0.3]
+        hi += [1.03, 3.0]
+    axle_idx = np.array(AXLE_OF)
+
+    def unpack(x: Sequence[float] | np.ndarray) -> tuple[Burckhardt, Burckhardt, float, float]:
+        f = Burckhardt(x[0], x[1], x[2])
+        r = Burckhardt(x[3], x[4], x[5])
+        if fit_radius:
+            return f, r, r0_0 * x[6], kz_0 * x[7]
+        return f, r, r0_0, kz_0
+
+    def residuals(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        f, r, r0, kz = unpack(x)
+        g, mu = _slip_mu(s, domega, cfg, r0, kz) if fit_radius else (g0, mu0)
+        out = []
+        for i in range(4):
+            law = f if axle_idx[i] == 0 else r
+            m = mask[:, i]
+            out.append(_mu_law(g[m, i], law) - mu[m, i])
+        if prior_weight > 0:
+            pr = []
+            for a in (0, 1):
+                c1, c2, c3 = x[3 * a: 3 * a + 3]
+                p0 = laws[a]
+                pr += [math.log(c1 / p0.c1), math.log(c2 / p0.c2), c3 - p0.c3]
+            out.append(prior_weight * np.array(pr))
+        return np.concatenate(out)
+
+    x0a = np.clip(np.array(x0, dtype=float), lo, hi)
+    sol = least_squares(residuals, x0a, bounds=(lo, hi), loss="soft_l1", f_scale=0.02,
+                        args=(base,), x_scale="jac")
+    f, r, r0, kz = unpack(sol.x)
+    g, mu = _slip_mu(s, domega, cfg, r0, kz)
+    res_all = residuals(sol.x, base)[: int(base.sum())]
+    mu_used = np.concatenate([mu[base[:, i], i] for i in range(4)])
+    prior = np.concatenate([
+        _mu_law(g0[base[:, i], i], laws[AXLE_OF[i]]) - mu0[base[:, i], i] for i in range(4)])
+    mu0_used = np.concatenate([mu0[base[:, i], i] for i in range(4)])
+    rms_axle, r2_axle = [], []
+    for a in (0, 1):
+        wi = [i for i in range(4) if AXLE_OF[i] == a]
+        law = f if a == 0 else r
+        ra = np.concatenate([_mu_law(g[base[:, i], i], law) - mu[base[:, i], i] for i in wi])
+        ya = np.concatenate([mu[base[:, i], i] for i in wi])
+        rms_axle.append(float(np.sqrt(np.mean(ra**2))) if ra.size else math.nan)
+        r2_axle.append(_r2(ra, ya) if ra.size else math.nan)
+    return Fit(
+        front=f, rear=r, free_radius=r0, vertical_stiffness=kz,
+        rms=float(np.sqrt(np.mean(res_all**2))), r2=_r2(res_all, mu_used),
+        rms_axle=(rms_axle[0], rms_axle[1]), r2_axle=(r2_axle[0], r2_axle[1]),
+        n_used=int(base.sum()), fit_radius=fit_radius,
+        prior_rms=float(np.sqrt(np.mean(prior**2))), prior_r2=_r2(prior, mu0_used),
+        slip=g, mu=mu, used=base,
+    )
+
+
+def apply_fit(tree: Mapping[str, Any], result: Fit) -> dict[str, Any]:
+    """The configuration tree with the fitted tyre laws (and radius) in place."""
+    import copy
+
+    data = copy.deepcopy(dict(tree))
+    data["tire"] = {
+        "front": {"c1": result.front.c1, "c2": result.front.c2, "c3": result.front.c3},
+        "rear": {"c1": result.rear.c1, "c2": result.rear.c2, "c3": result.rear.c3},
+    }
+    if result.fit_radius:
+        veh = dict(data.get("vehicle") or {})
+        veh["free_radius"] = result.free_radius
+        veh["vertical_stiffness"] = result.vertical_stiffness
+        data["vehicle"] = veh
+    return data
+
+
+# ------------------------------------------------------------------------ open-loop check
+
+
+@dataclass
+class OpenLoop:
+    """The seed's model driven by the known torques and measured loads (no observer feedback)."""
+
+    t: np.ndarray
+    omega: np.ndarray  #: (n, 4) [rad/s]
+    vx: np.ndarray  #: [m/s]
+    force: np.ndarray  #: (n, 4) [N]
+
+
+def open_loop(
+    model: VehicleModel, s: Samples, t0: float, t1: float, max_step: float = 0.005
+) -> OpenLoop:
+    """Integrate eq. 7 from the measured state at ``t0`` to ``t1`` with the known torques.
+
+    Stiff (the tyre slope over vx): Radau. Starts from the reference ``vx`` and the measured wheel
+    speeds at ``t0``; the loads are the measured ones, interpolated.
+    """
+    from scipy.integrate import solve_ivp
+
+    tq_t, tq = s.t, s.torque
+    k0 = int(np.searchsorted(s.t, t0))
+    y0 = [*s.omega[k0], float(s.vx[k0])]
+
+    def inputs(t: float) -> tuple[list[float], list[float]]:
+        fz = [float(np.interp(t, s.t, s.load[:, i])) for i in range(4)]
+        trq = [float(np.interp(t, tq_t, tq[:, i])) for i in range(4)]
+        return fz, trq
+
+    def rhs(t: float, y: np.ndarray) -> list[float]:
+        fz, trq = inputs(t)
+        dom, dvx = model.derivatives(list(y[:4]), float(y[4]), fz, trq)
+        return [*dom, dvx]
+
+    te = s.t[(s.t >= s.t[k0]) & (s.t <= t1)]
+    sol = solve_ivp(rhs, (float(te[0]), float(te[-1])), y0, method="Radau", t_eval=te,
+                    rtol=1e-6, atol=1e-6, max_step=max_step)
+    t = sol.t
+    omega = sol.y[:4].T
+    vx = sol.y[4]
+    force = np.array([model.forces(omega[k], float(vx[k]), inputs(float(t[k]))[0])
+                      for k in range(len(t))])
+    return OpenLoop(t=t, omega=omega, vx=vx, force=force)
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_fit(result: Fit, cfg: Config, path: str | Path, title: str = "") -> Path:
+    """The seed's Fig. 3: measured mu vs slip per axle, the fitted law and the preset."""
+    plt = _plt()
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    laws = (result.front, result.rear)
+    prior = (cfg.tire.front, cfg.tire.rear)
+    for a in (0, 1):
+        wi = [i for i in range(4) if AXLE_OF[i] == a]
+        g = np.concatenate([result.slip[result.used[:, i], i] for i in wi])
+        mu = np.concatenate([result.mu[result.used[:, i], i] for i in wi])
+        ax[a].plot(g * 100, mu, ".", ms=2, alpha=0.4, color="0.4", label="measured")
+        lo, hi = (float(g.min()), float(g.max())) if g.size else (-0.1, 0.1)
+        span = max(abs(lo), abs(hi), 0.02) * 1.2
+        gg = np.linspace(-span, span, 400)
+        ax[a].plot(gg * 100, _mu_law(gg, laws[a]), "r", lw=1.5,
+                   label=f"fit c1={laws[a].c1:.3f} c2={laws[a].c2:.1f} c3={laws[a].c3:.3f}")
+        ax[a].plot(gg * 100, _mu_law(gg, prior[a]), "b--", lw=1.0,
+                   label=f"config c1={prior[a].c1:.3f} c2={prior[a].c2:.1f} c3={prior[a].c3:.3f}")
+        ax[a].set_xlabel("slip [%]")
+        ax[a].set_ylabel("mu = Fx / Fz [-]")
+        ax[a].set_title(f"{AXLES[a]} axle: RMS {result.rms_axle[a]:.4f}, "
+                        f"R^2 {result.r2_axle[a]:.4f}", fontsize=9)
+        ax[a].grid(True, alpha=0.3)
+        ax[a].legend(fontsize=7, loc="best")
+    fig.suptitle(title or "tyre fit (seed Fig. 3)", fontsize=9)
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(str(p), dpi=80)
+    plt.close(fig)
+    return p
+
+
+def plot_open_loop(
+    s: Samples, runs: Mapping[str, OpenLoop], path: str | Path, truth_force: np.ndarray | None,
+    title: str = "",
+) -> Path:
+    """The seed's Figs. 6-7: model wheel speeds and forces (known torques) vs measured."""
+    plt = _plt()
+    fig, ax = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
+    styles = ["r--", "b:", "g-."]
+    for i, w in enumerate(WHEELS):
+        ax[i, 0].plot(s.t, s.omega[:, i], "k", lw=1.0, label="measured")
+        if truth_force is not None:
+            ax[i, 1].plot(s.t, truth_force[:, i], "k", lw=1.0, label="reference")
+        else:
+            domega = wheel_acceleration(s.t, s.omega)
+            ax[i, 1].plot(s.t, (s.torque[:, i] - 1.2 * domega[:, i]) / 0.3, "k", lw=1.0,
+                          label="from torque")
+        for (name, ol), st in zip(runs.items(), styles, strict=False):
+            ax[i, 0].plot(ol.t, ol.omega[:, i], st, lw=1.0, label=name)
+            ax[i, 1].plot(ol.t, ol.force[:, i], st, lw=1.0, label=name)
+        ax[i, 0].set_ylabel(f"{w} wheel speed [rad/s]", fontsize=8)
+        ax[i, 1].set_ylabel(f"{w} force Fx [N]", fontsize=8)
+        for a in ax[i]:
+            a.grid(True, alpha=0.3)
+    ax[0, 0].legend(fontsize=7)
+    ax[0, 1].legend(fontsize=7)
+    ax[-1, 0].set_xlabel("time [s]")
+    ax[-1, 1].set_xlabel("time [s]")
+    fig.suptitle(title or "open-loop model check (seed Figs. 6-7)", fontsize=9)
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(str(p), dpi=80)
+    plt.close(fig)
+    return p
+
+
+def friction_value(g: float, law: Burckhardt) -> float:
+    """Convenience: mu of ``law`` at slip ``g`` (eq. 6)."""
+    return friction(g, law.c1, law.c2, law.c3)

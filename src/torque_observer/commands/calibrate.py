@@ -1,0 +1,95 @@
+"""``torque-observer calibrate LOG --truth CSV``: fit the tyre law from a run with known torques.
+
+Examples::
+
+    torque-observer inject --scenario brake-release --log run.log --truth run.csv
+    torque-observer calibrate run.log --truth run.csv --radius -o calib.yaml --plots calib/
+    torque-observer evaluate nominal-braking --overlay calib.yaml
+
+Prints the fit quality (RMS of the mu residual, R^2, beside the configuration's own law), writes
+the YAML snippet (``-o``, default stdout) and, with ``--plots DIR``, the seed's Fig. 3 (mu vs slip)
+and Figs. 6-7 (open-loop model check: the model driven by the known torques vs measured).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("log", metavar="LOG", help="CAN log of the input frames (any python-can format)")
+    p.add_argument("--truth", required=True, metavar="CSV",
+                   help="known torques and reference speed: time, vx, torque_FL..torque_RR")
+    p.add_argument("--config", help="observer configuration (default: config/default.yaml)")
+    p.add_argument("-o", "--output", metavar="SNIPPET.yaml", help="write the YAML snippet here")
+    p.add_argument("--radius", action="store_true",
+                   help="also fit the effective radius (vehicle.free_radius, "
+                        "vehicle.vertical_stiffness: Rr = R0 - 0.28 Fz/kz, Rl = R0 - Fz/kz)")
+    p.add_argument("--min-speed", type=float, default=5.0, metavar="M_S",
+                   help="use samples above this reference speed [m/s] (default 5)")
+    p.add_argument("--prior-weight", type=float, default=0.3,
+                   help="weight of the pull towards the configured law (default 0.3; 0 = none)")
+    p.add_argument("--plots", metavar="DIR", help="write calibrate_fit.png and "
+                   "calibrate_open_loop.png here")
+    p.add_argument("--open-loop-until", type=float, default=3.0, metavar="M_S",
+                   help="stop the open-loop check when the reference speed falls below this")
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..calibrate import (
+        apply_fit,
+        fit,
+        open_loop,
+        plot_fit,
+        plot_open_loop,
+        read_log_inputs,
+        read_truth_csv,
+        samples_from,
+    )
+    from ..config import DEFAULT_CONFIG, parse_config
+    from ..evaluate import config_tree
+
+    tree, source = config_tree(args.config)
+    cfg = parse_config(tree, source)
+    t, omega, load = read_log_inputs(cfg, args.log)
+    truth = read_truth_csv(args.truth)
+    s = samples_from(t, omega, load, truth)
+    res = fit(s, cfg, fit_radius=args.radius, min_speed=args.min_speed,
+              prior_weight=args.prior_weight)
+    comment = (f"torque-observer calibrate {args.log} --truth {args.truth}"
+               f"{' --radius' if args.radius else ''} (config {args.config or DEFAULT_CONFIG})")
+    snippet = res.snippet(comment)
+    print(f"fit on {res.n_used} wheel samples: RMS mu residual {res.rms:.4f} "
+          f"(front {res.rms_axle[0]:.4f}, rear {res.rms_axle[1]:.4f}), R^2 {res.r2:.4f} "
+          f"(front {res.r2_axle[0]:.4f}, rear {res.r2_axle[1]:.4f}); the configured law: "
+          f"RMS {res.prior_rms:.4f}, R^2 {res.prior_r2:.4f}", file=sys.stderr)
+    if args.output:
+        Path(args.output).write_text(snippet, encoding="utf-8")
+        print(f"-> {args.output}", file=sys.stderr)
+    else:
+        print(snippet, end="")
+    if args.plots:
+        d = Path(args.plots)
+        d.mkdir(parents=True, exist_ok=True)
+        plot_fit(res, cfg, d / "calibrate_fit.png",
+                 f"tyre fit (seed Fig. 3): {Path(args.log).name}")
+        fitted = parse_config(apply_fit(tree, res), source)
+        moving = np.nonzero(s.vx >= args.open_loop_until)[0]
+        t0, t1 = float(s.t[3]), float(s.t[moving[-1]]) if len(moving) else float(s.t[-1])
+        runs = {
+            "model, configured law": open_loop(cfg.model(), s, t0, t1),
+            "model, fitted law": open_loop(fitted.model(), s, t0, t1),
+        }
+        tf = None
+        if all(f"force_{w}" in truth for w in ("FL", "FR", "RL", "RR")):
+            tf = np.column_stack([np.interp(s.t, truth["time"], truth[f"force_{w}"])
+                                  for w in ("FL", "FR", "RL", "RR")])
+        plot_open_loop(s, runs, d / "calibrate_open_loop.png", tf,
+                       f"open-loop model check (seed Figs. 6-7): known torques, measured "
+                       f"loads, {Path(args.log).name}")
+        print(f"-> {d}/calibrate_fit.png, {d}/calibrate_open_loop.png", file=sys.stderr)
+    return 0

@@ -1,0 +1,75 @@
+"""``torque-observer evaluate [SCENARIO ...]``: scenarios through the replay path vs the truth.
+
+Examples::
+
+    torque-observer evaluate nominal-braking -o results/
+    torque-observer evaluate --seed-cases -o results/seed
+    torque-observer evaluate full-acceleration --drivetrain awd --theta 700 --rate 100
+    torque-observer evaluate nominal-braking --overlay calib.yaml   # a calibrate snippet
+
+Writes ``DIR/results.md`` (summary and per-wheel tables, figures), ``DIR/metrics.json`` and the
+PNGs (``SCENARIO_{speed,torque,force}.png``), and prints the summary table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+
+from ..errors import ConfigError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenarios", nargs="*", metavar="SCENARIO",
+                   help="scenario names or YAML paths (default: every scenario; see inject --list)")
+    p.add_argument("--seed-cases", action="store_true",
+                   help="the seed paper's cases: nominal-braking, worn-front-tires, "
+                        "full-acceleration with awd and with fwd")
+    p.add_argument("-o", "--output", default="evaluation", metavar="DIR",
+                   help="results folder (default: evaluation/)")
+    p.add_argument("--config", help="observer configuration (default: config/default.yaml)")
+    p.add_argument("--overlay", action="append", default=[], metavar="YAML",
+                   help="merge this YAML into the configuration (e.g. a calibrate snippet); "
+                        "repeatable")
+    p.add_argument("--drivetrain", choices=("awd", "fwd", "rwd"),
+                   help="override vehicle.drivetrain (which torques the observer treats as "
+                        "unknown)")
+    p.add_argument("--rate", type=float, metavar="HZ",
+                   help="wheel-speed and load frame rate on the bus and observer.rate_hz")
+    p.add_argument("--theta", type=float, metavar="X", help="override observer.theta [1/s]")
+    p.add_argument("--noise", type=float, metavar="RAD_S",
+                   help="additive wheel-speed noise of the sensors [rad/s] (scenario override)")
+    p.add_argument("--seed", type=int, help="override the scenarios' random seed")
+    p.add_argument("--no-match-surface", action="store_true",
+                   help="keep the configuration's tyre preset even where the scenario's road "
+                        "differs (by default a single preset follows the scenario's surface; "
+                        "explicit coefficients are always kept)")
+    p.add_argument("--no-plots", action="store_true", help="tables only")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..evaluate import Case, config_tree, evaluate_cases, merge_tree, seed_cases, summary_table
+    from ..sim import list_scenarios
+
+    tree, source = config_tree(args.config)
+    for path in args.overlay:
+        over, _ = config_tree(path)
+        tree = merge_tree(tree, over)
+    if args.seed_cases:
+        cases = seed_cases()
+    else:
+        names = args.scenarios or [n for n, _ in list_scenarios()]
+        cases = [Case(n, n) for n in names]
+    if not cases:
+        raise ConfigError([("", "no scenarios to evaluate")], source)
+    results = evaluate_cases(
+        cases, tree, source, theta=args.theta, rate=args.rate, drivetrain=args.drivetrain,
+        match_surface=not args.no_match_surface, seed=args.seed, noise=args.noise,
+        out_dir=args.output, plots=not args.no_plots,
+        command="torque-observer evaluate " + shlex.join(sys.argv[2:]) if sys.argv[1:2] == [
+            "evaluate"] else None,
+    )
+    print(summary_table([m for _, m in results]), end="")
+    print(f"-> {args.output}/results.md", file=sys.stderr)
+    return 0

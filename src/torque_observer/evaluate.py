@@ -1,0 +1,676 @@
+"""Accuracy evaluation: scenarios -> CAN frames -> the daemon's replay path -> metrics and plots.
+
+One evaluated run goes exactly the way the daemon's data goes: the injector generates the
+scenario's input frames (:func:`torque_observer.inject.generate`: sensors, quantisation to the DBC,
+jitter, drops), :func:`torque_observer.replay.run_replay` drives the daemon's own
+:class:`~torque_observer.runtime.Core` with them on the log's clock, and the estimate frames it
+emits are decoded with the DBC (:func:`torque_observer.codec.decode_estimates`). Nothing bypasses
+the codec: the estimates carry the output DBC's resolution (0.25 N m, 0.5 N, 0.005 m/s) and the
+tick's sample-and-hold, as a consumer on the bus would see them.
+
+Alignment: each decoded estimate row is stamped with its frame time (the tick); the truth (1 kHz)
+is interpolated linearly at those times. No latency is compensated: the error includes the input
+latency, the wheel-speed sensor's window and the hold until the next tick, because a consumer of
+the frames gets exactly that.
+
+Definitions (docs/results.md repeats them):
+
+* **valid sample**: the decoded frames say valid (``SpeedValid`` and every torque/force frame of
+  the cycle) and not degraded (``SpeedDegraded``: low speed, standstill, just initialised), at
+  least :data:`START_SKIP` after the first estimate.
+* **established sample**: a valid sample outside every *torque transient*. A transient is an
+  instant where the truth torque of any wheel, smoothed over 20 ms, changes faster than
+  :data:`STEP_RATE` x (that wheel's peak |torque|) per second; the window ``[-STEP_BEFORE,
+  +STEP_AFTER]`` around each such instant is excluded. (2/s means 2 % of the peak in 10 ms; the
+  nominal stop's 0.3 s pedal ramp is a transient.) Gear shifts are transients too.
+* torque and force errors: estimate - truth, per wheel. ``mae`` is the mean absolute error over the
+  established samples, ``peak`` the largest absolute error over them, ``%`` is relative to the
+  wheel's peak |truth torque| over the run. ``mae_all`` is over all valid samples (transients in).
+* speed error: max and RMS of |estimate - truth vx| over the valid samples.
+* time to converge: seconds from the first estimate until the speed error is within 0.1 m/s and
+  every wheel's torque error within 5 % of its peak (at least 20 N m) for :data:`CONVERGE_HOLD` s.
+* phantom torque: on the wheels the *truth* powertrain does not drive (rear for a front-driven
+  car), over the valid samples with the truth brake released, the largest and the mean |estimate|
+  - |truth| of the torque (truth there is ~0: only the rolling-resistance share the simulator
+  counts).
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .config import DEFAULT_CONFIG, Config, parse_config
+from .errors import ConfigError
+from .model import SURFACES, WHEELS
+
+log = logging.getLogger(__name__)
+
+START_SKIP = 0.3  #: [s] after the first estimate that no metric uses
+STEP_RATE = 2.0  #: [1/s] truth torque slope, relative to the wheel's peak, that marks a transient
+STEP_BEFORE = 0.05  #: [s] excluded before a transient instant
+STEP_AFTER = 0.25  #: [s] excluded after it
+STEP_SMOOTH = 0.02  #: [s] smoothing of the truth torque before the slope test
+CONVERGE_HOLD = 0.2  #: [s]
+CONVERGE_SPEED = 0.1  #: [m/s]
+CONVERGE_TORQUE = 0.05  #: of the wheel's peak torque
+CONVERGE_TORQUE_MIN = 20.0  #: [N m]
+MIN_PEAK = 50.0  #: [N m] below this a wheel's peak is too small for a % figure
+
+#: The seed paper's figures for its cases (REFERENCE.md s.1), for the side-by-side table.
+SEED_FIGURES: dict[str, str] = {
+    "nominal-braking": "speed err ~0.1 m/s; force err ~5 daN front, -12 daN rear; "
+    "torque err 'a few N m' (of ~1200-1250 N m front)",
+    "worn-front-tires": "~250 N m torque underestimation (front c1 at 70 %)",
+    "full-acceleration@awd": "~400 N m phantom torque on the rear wheels",
+    "full-acceleration@fwd": "rear torque error <= 50 N m after 5th gear (front torques only)",
+}
+
+
+# ------------------------------------------------------------------------------ configuration
+
+
+def config_tree(path: str | Path | None = None) -> tuple[dict[str, Any], str]:
+    """The parsed YAML tree of a configuration file (default: config/default.yaml)."""
+    p = Path(path) if path is not None else DEFAULT_CONFIG
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError([("", f"cannot read: {err}")], str(p)) from err
+    if not isinstance(data, dict):
+        raise ConfigError([("", "must be a mapping")], str(p))
+    return data, str(p)
+
+
+def merge_tree(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """``over`` merged into ``base`` (nested mappings merge; a ``tire`` section replaces)."""
+    out = copy.deepcopy(dict(base))
+    for k, v in over.items():
+        if k != "tire" and isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = merge_tree(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def make_config(
+    tree: Mapping[str, Any],
+    source: str | None = None,
+    *,
+    drivetrain: str | None = None,
+    theta: float | None = None,
+    rate: float | None = None,
+    surface: str | None = None,
+    tire: Mapping[str, Any] | None = None,
+) -> Config:
+    """A validated :class:`Config` from a YAML tree with evaluation overrides applied.
+
+    ``surface`` replaces the tyre law only when the tree names a single preset (``tire.surface``):
+    explicit or per-axle coefficients (e.g. a calibration) are kept. ``tire`` replaces the whole
+    ``tire`` section.
+    """
+    data = copy.deepcopy(dict(tree))
+    if drivetrain is not None:
+        data.setdefault("vehicle", {})["drivetrain"] = drivetrain
+    obs = data.setdefault("observer", {}) or {}
+    data["observer"] = obs
+    if theta is not None:
+        obs["theta"] = float(theta)
+    if rate is not None:
+        obs["rate_hz"] = float(rate)
+    if tire is not None:
+        data["tire"] = copy.deepcopy(dict(tire))
+    elif (surface is not None and surface in SURFACES
+          and set((data.get("tire") or {}).keys()) == {"surface"}):
+        data["tire"] = {"surface": surface}
+    return parse_config(data, source)
+
+
+def scenario_overrides(
+    rate: float | None = None, noise: float | None = None, seed: int | None = None,
+    duration: float | None = None, extra: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Scenario-YAML overrides: wheel-speed/load frame rate [Hz], wheel-speed noise [rad/s]."""
+    over: dict[str, Any] = copy.deepcopy(dict(extra or {}))
+    sensors = over.setdefault("sensors", {})
+    if rate is not None:
+        period = 1.0 / float(rate)
+        frames = sensors.setdefault("frames", {})
+        frames.setdefault("cycle_times", {}).update({"WheelSpeeds": period, "WheelLoads": period})
+    if noise is not None:
+        sensors.setdefault("wheel_speed", {})["noise"] = float(noise)
+    if not sensors:
+        del over["sensors"]
+    if seed is not None:
+        over["seed"] = int(seed)
+    if duration is not None:
+        over["duration"] = float(duration)
+    return over
+
+
+# ------------------------------------------------------------------------------------ a run
+
+
+@dataclass
+class Run:
+    """Decoded estimates beside the truth interpolated at their times. Order FL, FR, RL, RR.
+
+    ``t`` [s]; ``speed``/``ref_speed`` [m/s]; ``torque``/``ref_torque`` [N m] and
+    ``force``/``ref_force`` [N] as ``(n, 4)``; ``valid``, ``degraded``, ``brake`` (truth) bool.
+    ``truth`` is the whole truth table (1 kHz) for plots.
+    """
+
+    label: str
+    scenario: str
+    t: np.ndarray
+    speed: np.ndarray
+    torque: np.ndarray
+    force: np.ndarray
+    valid: np.ndarray
+    degraded: np.ndarray
+    ref_speed: np.ndarray
+    ref_torque: np.ndarray
+    ref_force: np.ndarray
+    brake: np.ndarray
+    truth: dict[str, np.ndarray]
+    undriven: tuple[bool, bool, bool, bool]  #: wheels the truth powertrain does not drive
+    config: Config | None = None
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def align(
+    label: str, scenario: str, rows: Sequence[Mapping[str, Any]], truth: Mapping[str, np.ndarray],
+    undriven: Sequence[bool] = (False, False, False, False), config: Config | None = None,
+) -> Run:
+    """Decoded estimate rows (:func:`~torque_observer.codec.decode_estimates`) vs the truth."""
+    t = np.array([float(r["time"]) for r in rows])
+    nan = math.nan
+
+    def col(key: str) -> np.ndarray:
+        return np.array([float(r.get(key, nan)) for r in rows])
+
+    torque = np.column_stack([col(f"torque_{w}") for w in WHEELS]) if rows else np.zeros((0, 4))
+    force = np.column_stack([col(f"force_{w}") for w in WHEELS]) if rows else np.zeros((0, 4))
+    valid = np.array([bool(r.get("valid", False)) for r in rows], dtype=bool)
+    degraded = np.array([bool(r.get("degraded", False)) for r in rows], dtype=bool)
+    tt = np.asarray(truth["time"], dtype=float)
+
+    def at(key: str) -> np.ndarray:
+        return np.interp(t, tt, np.asarray(truth[key], dtype=float))
+
+    brake_col = truth.get("brake")
+    brake = (np.interp(t, tt, np.asarray(brake_col, dtype=float)) > 0.5 if brake_col is not None
+             else np.zeros(len(t), dtype=bool))
+    return Run(
+        label=label, scenario=scenario, t=t, speed=col("speed"), torque=torque, force=force,
+        valid=valid & np.isfinite(torque).all(axis=1) & np.isfinite(force).all(axis=1),
+        degraded=degraded,
+        ref_speed=at("vx"),
+        ref_torque=np.column_stack([at(f"torque_{w}") for w in WHEELS]),
+        ref_force=np.column_stack([at(f"force_{w}") for w in WHEELS]),
+        brake=brake, truth={k: np.asarray(v) for k, v in truth.items()},
+        undriven=tuple(bool(u) for u in undriven),  # type: ignore[arg-type]
+        config=config,
+    )
+
+
+def replay_traffic(cfg: Config, messages: Iterable[Any]) -> list[dict[str, Any]]:
+    """Input frames through the daemon's replay path; the estimate frames decoded with the DBC."""
+    from .codec import dbc_path, decode_estimates, load_dbc
+    from .replay import run_replay
+
+    out: list[Any] = []
+    run_replay(cfg, messages, out.append)
+    db = load_dbc(dbc_path(cfg.can.output_dbc, cfg), "can.output_dbc")
+    return decode_estimates(db, out)
+
+
+def run_scenario(
+    scenario: str | Path,
+    cfg: Config,
+    *,
+    overrides: Mapping[str, Any] | None = None,
+    label: str | None = None,
+    traffic: Any = None,
+) -> Run:
+    """Generate a scenario's traffic (or reuse ``traffic``), replay it with ``cfg``, align."""
+    from .inject import generate
+    from .sim import load_scenario
+
+    if traffic is None:
+        sc = load_scenario(scenario, overrides)
+        traffic = generate(sc)
+    sc = traffic.scenario
+    rows = replay_traffic(cfg, traffic.messages)
+    dt = sc.vehicle.powertrain.drivetrain
+    undriven = {"fwd": (False, False, True, True), "rwd": (True, True, False, False)}.get(
+        dt, (False, False, False, False))
+    run = align(label or sc.name, sc.name, rows, traffic.truth, undriven, cfg)
+    run.info.update(
+        drivetrain=cfg.vehicle.drivetrain, theta=cfg.observer.theta, rate=cfg.observer.rate_hz,
+        car=dt, seed=traffic.seed, noise=sc.sensors.wheel_speed.noise,
+        input_period=traffic.cycle_times.get("WheelSpeeds"),
+    )
+    return run
+
+
+# ---------------------------------------------------------------------------------- metrics
+
+
+def smooth(x: np.ndarray, n: int) -> np.ndarray:
+    """Centred moving average over ``n`` samples (edges: shrinking windows), per column."""
+    if n <= 1:
+        return np.asarray(x, dtype=float)
+    x = np.asarray(x, dtype=float)
+    kernel = np.ones(n)
+    if x.ndim == 1:
+        num = np.convolve(x, kernel, mode="same")
+        den = np.convolve(np.ones(len(x)), kernel, mode="same")
+        return num / den
+    return np.column_stack([smooth(x[:, j], n) for j in range(x.shape[1])])
+
+
+def transient_mask(
+    t: np.ndarray, truth_t: np.ndarray, truth_torque: np.ndarray, *,
+    rate: float = STEP_RATE, before: float = STEP_BEFORE, after: float = STEP_AFTER,
+    smooth_s: float = STEP_SMOOTH,
+) -> np.ndarray:
+    """True at the times ``t`` that lie in a window around a truth torque transient.
+
+    ``truth_torque`` is ``(m, 4)`` at ``truth_t``; a transient instant is where the smoothed
+    |dT/dt| of some wheel exceeds ``rate`` times that wheel's peak |T|.
+    """
+    t = np.asarray(t, dtype=float)
+    tt = np.asarray(truth_t, dtype=float)
+    if len(tt) < 3:
+        return np.zeros(len(t), dtype=bool)
+    dt = float(np.median(np.diff(tt)))
+    tq = smooth(np.asarray(truth_torque, dtype=float).reshape(len(tt), -1),
+                max(1, round(smooth_s / dt)))
+    peak = np.max(np.abs(truth_torque), axis=0)
+    peak = np.maximum(peak, MIN_PEAK)
+    slope = np.abs(np.gradient(tq, tt, axis=0))
+    hot = (slope > rate * peak).any(axis=1)
+    times = tt[hot]
+    out = np.zeros(len(t), dtype=bool)
+    if len(times) == 0:
+        return out
+    # a sample is excluded if some transient instant lies in [t - after, t + before]
+    lo = np.searchsorted(times, t - after, side="left")
+    hi = np.searchsorted(times, t + before, side="right")
+    out[hi > lo] = True
+    return out
+
+
+def valid_mask(run: Run, start_skip: float = START_SKIP) -> np.ndarray:
+    """Valid, not degraded, and at least ``start_skip`` after the first estimate."""
+    if len(run.t) == 0:
+        return np.zeros(0, dtype=bool)
+    first = run.t[run.valid][0] if run.valid.any() else run.t[0]
+    return run.valid & ~run.degraded & (run.t >= first + start_skip)
+
+
+def established_mask(run: Run, start_skip: float = START_SKIP) -> np.ndarray:
+    """Valid samples outside the torque transients (the module docstring's definition)."""
+    tt = run.truth["time"]
+    tq = np.column_stack([run.truth[f"torque_{w}"] for w in WHEELS])
+    return valid_mask(run, start_skip) & ~transient_mask(run.t, tt, tq)
+
+
+def error_stats(err: np.ndarray, mask: np.ndarray) -> tuple[float, float, float]:
+    """``(mean abs, max abs, rms)`` of ``err`` over ``mask`` (NaN when empty)."""
+    e = np.asarray(err, dtype=float)[np.asarray(mask, dtype=bool)]
+    if e.size == 0:
+        return math.nan, math.nan, math.nan
+    a = np.abs(e)
+    return float(a.mean()), float(a.max()), float(np.sqrt(np.mean(e * e)))
+
+
+def convergence_time(
+    t: np.ndarray, ok: np.ndarray, t_first: float, hold: float = CONVERGE_HOLD
+) -> float:
+    """Seconds from ``t_first`` until ``ok`` holds without a break for ``hold`` s (NaN: never)."""
+    t = np.asarray(t, dtype=float)
+    ok = np.asarray(ok, dtype=bool)
+    start = None
+    for k in range(len(t)):
+        if t[k] < t_first:
+            continue
+        if ok[k]:
+            if start is None:
+                start = t[k]
+            if t[k] - start >= hold:
+                return float(start - t_first)
+        else:
+            start = None
+    return math.nan
+
+
+@dataclass
+class WheelMetrics:
+    peak_torque: float  #: [N m] peak |truth torque| of the run
+    torque_mae: float  #: [N m] established
+    torque_peak_err: float  #: [N m] established
+    torque_bias: float  #: [N m] mean signed error, established
+    torque_mae_all: float  #: [N m] all valid samples
+    force_mae: float  #: [N] established
+    force_peak_err: float  #: [N] established
+    force_bias: float  #: [N]
+
+    @property
+    def torque_pct(self) -> float:
+        """Established torque MAE as % of the wheel's peak torque (NaN for tiny peaks)."""
+        return 100.0 * self.torque_mae / self.peak_torque if self.peak_torque >= MIN_PEAK \
+            else math.nan
+
+    @property
+    def torque_peak_pct(self) -> float:
+        return 100.0 * self.torque_peak_err / self.peak_torque if self.peak_torque >= MIN_PEAK \
+            else math.nan
+
+
+@dataclass
+class Metrics:
+    label: str
+    scenario: str
+    info: dict[str, Any]
+    speed_max: float  #: [m/s]
+    speed_rms: float  #: [m/s]
+    converge: float  #: [s]
+    wheels: list[WheelMetrics]
+    phantom_max: float  #: [N m] NaN when every wheel is driven or never free
+    phantom_mean: float  #: [N m]
+    n_valid: int
+    n_established: int
+
+    @property
+    def worst_torque_pct(self) -> float:
+        vals = [w.torque_pct for w in self.wheels if math.isfinite(w.torque_pct)]
+        return max(vals) if vals else math.nan
+
+
+def compute_metrics(run: Run) -> Metrics:
+    """All the metrics of one run (definitions in the module docstring)."""
+    vm = valid_mask(run)
+    em = vm & ~transient_mask(
+        run.t, run.truth["time"], np.column_stack([run.truth[f"torque_{w}"] for w in WHEELS]))
+    sp_err = run.speed - run.ref_speed
+    _, sp_max, sp_rms = error_stats(sp_err, vm)
+    tq_err = run.torque - run.ref_torque
+    fx_err = run.force - run.ref_force
+    wheels = []
+    peaks = []
+    for i, w in enumerate(WHEELS):
+        peak = float(np.max(np.abs(run.truth[f"torque_{w}"])))
+        peaks.append(peak)
+        mae, pk, _ = error_stats(tq_err[:, i], em)
+        mae_all, _, _ = error_stats(tq_err[:, i], vm)
+        fmae, fpk, _ = error_stats(fx_err[:, i], em)
+        bias = float(np.mean(tq_err[em, i])) if em.any() else math.nan
+        fbias = float(np.mean(fx_err[em, i])) if em.any() else math.nan
+        wheels.append(WheelMetrics(peak, mae, pk, bias, mae_all, fmae, fpk, fbias))
+    tol = np.maximum(CONVERGE_TORQUE * np.array(peaks), CONVERGE_TORQUE_MIN)
+    ok = run.valid & (np.abs(sp_err) <= CONVERGE_SPEED) & \
+        (np.abs(np.nan_to_num(tq_err, nan=np.inf)) <= tol).all(axis=1)
+    t_first = float(run.t[run.valid][0]) if run.valid.any() else math.nan
+    conv = convergence_time(run.t, ok, t_first) if math.isfinite(t_first) else math.nan
+    ph_max = ph_mean = math.nan
+    und = [i for i, u in enumerate(run.undriven) if u]
+    free = vm & ~run.brake
+    if und and free.any():
+        ph = np.abs(run.torque[free][:, und]) - np.abs(run.ref_torque[free][:, und])
+        ph = np.maximum(ph, 0.0)
+        ph_max, ph_mean = float(ph.max()), float(ph.mean())
+    return Metrics(
+        label=run.label, scenario=run.scenario, info=dict(run.info), speed_max=sp_max,
+        speed_rms=sp_rms, converge=conv, wheels=wheels, phantom_max=ph_max,
+        phantom_mean=ph_mean, n_valid=int(vm.sum()), n_established=int(em.sum()),
+    )
+
+
+# ----------------------------------------------------------------------------------- output
+
+
+def _f(x: float, fmt: str = ".1f") -> str:
+    return "-" if x is None or not math.isfinite(x) else format(x, fmt)
+
+
+def summary_table(metrics: Sequence[Metrics]) -> str:
+    """One Markdown line per run: speed, worst wheel torque MAE %, phantom, convergence."""
+    head = ("| run | drivetrain | theta [1/s] | rate [Hz] | speed err max / RMS [m/s] | "
+            "torque MAE established, % of peak (FL FR RL RR) | worst % | phantom max / mean "
+            "[N m] | converge [s] |")
+    lines = [head, "|" + "---|" * 9]
+    for m in metrics:
+        pct = " ".join(_f(w.torque_pct, ".2f") for w in m.wheels)
+        theta, rate = m.info.get("theta", math.nan), m.info.get("rate", math.nan)
+        lines.append(
+            f"| {m.label} | {m.info.get('drivetrain', '')} | {_f(theta, 'g')}"
+            f" | {_f(rate, 'g')} | {_f(m.speed_max, '.3f')} / "
+            f"{_f(m.speed_rms, '.3f')} | {pct} | {_f(m.worst_torque_pct, '.2f')} | "
+            f"{_f(m.phantom_max)} / {_f(m.phantom_mean)} | {_f(m.converge, '.2f')} |")
+    return "\n".join(lines) + "\n"
+
+
+def wheel_table(metrics: Sequence[Metrics]) -> str:
+    """One Markdown line per run and wheel: torque and force errors in N m / N and %."""
+    head = ("| run | wheel | peak torque [N m] | torque MAE [N m] | % of peak | torque peak err "
+            "[N m] | % | bias [N m] | MAE incl. transients [N m] | force MAE [N] | force peak "
+            "err [N] | force bias [N] |")
+    lines = [head, "|" + "---|" * 12]
+    for m in metrics:
+        for w, wm in zip(WHEELS, m.wheels, strict=True):
+            lines.append(
+                f"| {m.label} | {w} | {_f(wm.peak_torque, '.0f')} | {_f(wm.torque_mae)} | "
+                f"{_f(wm.torque_pct, '.2f')} | {_f(wm.torque_peak_err)} | "
+                f"{_f(wm.torque_peak_pct, '.1f')} | {_f(wm.torque_bias, '+.1f')} | "
+                f"{_f(wm.torque_mae_all)} | {_f(wm.force_mae, '.0f')} | "
+                f"{_f(wm.force_peak_err, '.0f')} | {_f(wm.force_bias, '+.0f')} |")
+    return "\n".join(lines) + "\n"
+
+
+def metrics_dict(m: Metrics) -> dict[str, Any]:
+    """A plain tree of the metrics (for JSON)."""
+    return {
+        "label": m.label, "scenario": m.scenario, "info": m.info, "speed_max": m.speed_max,
+        "speed_rms": m.speed_rms, "converge": m.converge, "phantom_max": m.phantom_max,
+        "phantom_mean": m.phantom_mean, "n_valid": m.n_valid, "n_established": m.n_established,
+        "wheels": {w: {**wm.__dict__, "torque_pct": wm.torque_pct}
+                   for w, wm in zip(WHEELS, m.wheels, strict=True)},
+    }
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _shade(ax: Any, run: Run, mask: np.ndarray) -> None:
+    """Grey bands where samples are not established (start, transients, degraded)."""
+    t = run.t
+    if len(t) == 0:
+        return
+    out = ~mask
+    k = 0
+    while k < len(t):
+        if out[k]:
+            j = k
+            while j + 1 < len(t) and out[j + 1]:
+                j += 1
+            ax.axvspan(t[k], t[j], color="0.85", lw=0, zorder=0)
+            k = j + 1
+        else:
+            k += 1
+
+
+def plot_run(run: Run, directory: str | Path, stem: str | None = None) -> list[Path]:
+    """Seed-style figures (its Figs. 6-12): reference vs estimate and the error, per wheel.
+
+    Writes ``STEM_speed.png`` (vehicle speed), ``STEM_torque.png`` and ``STEM_force.png`` (4 rows
+    FL, FR, RL, RR; left: reference and estimate, right: error, grey where not established).
+    """
+    plt = _plt()
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    stem = stem or run.label
+    em = established_mask(run)
+    vm = valid_mask(run)
+    theta, rate = run.info.get("theta", math.nan), run.info.get("rate", math.nan)
+    title = (f"{run.label}: observer {run.info.get('drivetrain', '?')}, theta "
+             f"{_f(theta, 'g')} 1/s, {_f(rate, 'g')} Hz (car {run.info.get('car', '?')})")
+    tt = run.truth["time"]
+    paths = []
+
+    fig, ax = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    ax[0].plot(tt, run.truth["vx"], "k", lw=1.2, label="reference vx")
+    sp = np.where(run.valid, run.speed, np.nan)
+    ax[0].plot(run.t, sp, "r--", lw=1.0, label="estimate")
+    ax[0].set_ylabel("speed [m/s]")
+    ax[0].legend(loc="upper right", fontsize=8)
+    err = np.where(vm, run.speed - run.ref_speed, np.nan)
+    _shade(ax[1], run, vm)
+    ax[1].plot(run.t, err, "b", lw=0.8)
+    ax[1].set_ylabel("speed error [m/s]")
+    ax[1].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    p = d / f"{stem}_speed.png"
+    fig.savefig(str(p), dpi=80)
+    plt.close(fig)
+    paths.append(p)
+
+    for key, est, unit, name in (("torque", run.torque, "N m", "torque"),
+                                 ("force", run.force, "N", "force Fx")):
+        fig, ax = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
+        for i, w in enumerate(WHEELS):
+            a = ax[i, 0]
+            a.plot(tt, run.truth[f"{key}_{w}"], "k", lw=1.2, label="reference")
+            a.plot(run.t, np.where(run.valid, est[:, i], np.nan), "r--", lw=1.0,
+                   label="estimate")
+            a.set_ylabel(f"{w} {name} [{unit}]", fontsize=8)
+            a.grid(True, alpha=0.3)
+            e = ax[i, 1]
+            _shade(e, run, em)
+            ref = run.ref_torque if key == "torque" else run.ref_force
+            e.plot(run.t, np.where(vm, est[:, i] - ref[:, i], np.nan), "b", lw=0.8)
+            e.axhline(0.0, color="k", lw=0.5)
+            e.set_ylabel(f"{w} error [{unit}]", fontsize=8)
+            e.grid(True, alpha=0.3)
+        ax[0, 0].legend(loc="best", fontsize=8)
+        ax[0, 1].set_title("estimate - reference (grey: not established)", fontsize=8)
+        ax[-1, 0].set_xlabel("time [s]")
+        ax[-1, 1].set_xlabel("time [s]")
+        fig.suptitle(title, fontsize=9)
+        fig.tight_layout()
+        p = d / f"{stem}_{key}.png"
+        fig.savefig(str(p), dpi=80)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+# ------------------------------------------------------------------------------ the command
+
+
+@dataclass
+class Case:
+    """One evaluated run: a scenario with scenario overrides and observer-config overrides."""
+
+    scenario: str
+    label: str
+    drivetrain: str | None = None
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+
+def seed_cases() -> list[Case]:
+    """The seed's cases (REFERENCE.md s.1): nominal stop, worn fronts, full throttle awd / fwd."""
+    return [
+        Case("nominal-braking", "nominal-braking"),
+        Case("worn-front-tires", "worn-front-tires"),
+        Case("full-acceleration", "full-acceleration@awd", drivetrain="awd"),
+        Case("full-acceleration", "full-acceleration@fwd", drivetrain="fwd"),
+    ]
+
+
+def evaluate_cases(
+    cases: Sequence[Case],
+    tree: Mapping[str, Any],
+    source: str | None,
+    *,
+    theta: float | None = None,
+    rate: float | None = None,
+    drivetrain: str | None = None,
+    match_surface: bool = True,
+    seed: int | None = None,
+    noise: float | None = None,
+    out_dir: str | Path | None = None,
+    plots: bool = True,
+    command: str | None = None,
+) -> list[tuple[Run, Metrics]]:
+    """Run every case; write plots and tables to ``out_dir`` when given."""
+    from .sim import load_scenario
+
+    results = []
+    for case in cases:
+        over = scenario_overrides(rate=rate, noise=noise, seed=seed, extra=case.overrides)
+        sc = load_scenario(case.scenario, over)
+        cfg = make_config(
+            tree, source, drivetrain=case.drivetrain or drivetrain, theta=theta, rate=rate,
+            surface=sc.vehicle.surface if match_surface else None,
+        )
+        run = run_scenario(case.scenario, cfg, overrides=over, label=case.label)
+        m = compute_metrics(run)
+        results.append((run, m))
+        log.info("%s: worst torque %.2f %% of peak, speed max %.3f m/s", case.label,
+                 m.worst_torque_pct, m.speed_max)
+        if out_dir is not None and plots:
+            plot_run(run, out_dir, case.label.replace("@", "_"))
+    if out_dir is not None:
+        write_results(results, out_dir, source, command)
+    return results
+
+
+def write_results(
+    results: Sequence[tuple[Run, Metrics]], out_dir: str | Path, source: str | None = None,
+    command: str | None = None,
+) -> Path:
+    """``results.md`` (summary, per-wheel table, the figures) and ``metrics.json``."""
+    import json
+
+    d = Path(out_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    ms = [m for _, m in results]
+    parts = ["# Evaluation results\n"]
+    if command:
+        parts.append(f"Reproduce: `{command}`\n")
+    parts.append(f"Observer configuration: `{source}`. Definitions: `torque_observer.evaluate` "
+                 "(docs/results.md).\n")
+    parts.append("## Summary\n")
+    parts.append(summary_table(ms))
+    parts.append("\n## Per wheel\n")
+    parts.append(wheel_table(ms))
+    parts.append("\n## Figures\n")
+    for m in ms:
+        stem = m.label.replace("@", "_")
+        for k in ("speed", "torque", "force"):
+            if (d / f"{stem}_{k}.png").exists():
+                parts.append(f"![{m.label} {k}]({stem}_{k}.png)\n")
+    p = d / "results.md"
+    p.write_text("\n".join(parts), encoding="utf-8")
+    (d / "metrics.json").write_text(
+        json.dumps([metrics_dict(m) for m in ms], indent=1, default=float), encoding="utf-8")
+    return p
