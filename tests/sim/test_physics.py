@@ -161,10 +161,16 @@ def test_full_acceleration_shifts_gears_and_reaches_a_plausible_speed() -> None:
     v100 = sim.time[np.flatnonzero(sim.vx >= 100 / 3.6)[0]]
     assert 7.0 < v100 < 12.0  # 0-100 km/h of a ~140 kW compact car
     assert 40.0 < sim.vx[-1] < 60.0
-    # torque interruption during each shift: the driven wheels get (almost) nothing
-    shifting = sim.clutch == 3
-    assert shifting.sum() > 0.25 * 4 * 1000
-    assert np.all(np.abs(sim.drive[shifting, :2]) < 60.0)
+    # each shift: torque ramped out (no step), then interrupted, then ramped back in
+    shifting = (sim.clutch == 3).astype(int)
+    starts = np.flatnonzero(np.diff(shifting) == 1) + 1
+    ends = np.flatnonzero(np.diff(shifting) == -1) + 1
+    assert len(starts) == len(ends) == 4
+    for a, b in zip(starts, ends, strict=True):
+        assert 0.29 < sim.time[b] - sim.time[a] < 0.31
+        tq = sim.drive[a - 5:b + 5, 0]
+        assert np.all(np.abs(tq[-105:-5]) < 20.0)  # the last 0.1 s of the shift: interrupted
+        assert np.max(np.abs(np.diff(tq))) < 25.0  # N m per ms: no step (the clutch opens < 20)
     # front-driven: the rear wheels are never driven, the front ones are
     assert np.all(sim.drive[:, 2:] == 0.0)
     assert sim.torque[:, 0].max() > 800.0

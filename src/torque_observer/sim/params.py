@@ -98,11 +98,12 @@ class PowertrainParams:
     shift_rpm: float = 6300.0  #: upshift at full throttle [rpm]
     shift_time: float = 0.30  #: torque interruption per shift [s]
     engage_time: float = 0.12  #: torque ramp after a shift or an engagement [s]
+    release_time: float = 0.10  #: torque ramp-out before the clutch opens (shift, lift-off) [s]
     launch_rpm: float = 2500.0  #: engine speed held by the slipping clutch at launch [rpm]
     idle_rpm: float = 900.0  #: [rpm]
     cruise_rpm: float = 4000.0  #: gear preselection when coasting: lowest gear below this [rpm]
     traction_control: bool = True  #: reduce engine torque when a driven wheel spins
-    tcs_slip: float = 0.10  #: slip above which traction control cuts torque [-]
+    tcs_slip: float = 0.08  #: driven-wheel slip that traction control holds at most [-]
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,7 @@ from .tyre import SURFACES
 _RPM = 60.0 / (2.0 * math.pi)
 #: clutch states
 OPEN, SLIP, LOCKED, SHIFTING = 0, 1, 2, 3
+TCS_KP, TCS_KI = 0.3, 8.0  #: traction-control gains per relative slip error [-, 1/s]
 _DRIVEN = {"fwd": (0, 1), "rwd": (2, 3), "awd": (0, 1, 2, 3)}
 
 
@@ -150,11 +151,13 @@ def simulate(
     z = zd = th = thd = 0.0
     pressure = 0.0
     te = 0.0  # engine torque [N m]
-    tcs = 1.0
+    tcs = tcs_i = 1.0
     state = OPEN
     gear = 0  # index into gears
     shift_timer = 0.0
     engage = 1.0
+    release_rate = 0.0
+    coupled_c = False
     ax = ax_meas = 0.0
     pedal = throttle = 0.0
     e_brake = e_slip = e_rr = e_aero = e_drive = 0.0
@@ -208,14 +211,22 @@ def simulate(
             for i in range(4):
                 cap[i] = kb[i] * pressure
             w_mean = sum(omega[i] for i in driven) / nd
-            # gearbox / clutch logic
+            # gearbox / clutch logic. Torque is ramped out over release_time before the clutch
+            # opens (a shift, or the throttle released), as an automated gearbox does, and the
+            # clutch opens once it carries (almost) no torque.
+            want = throttle > 0.01 and pedal < br.pedal_preload
+            releasing = False
+            unloaded = abs(ts[driven[0]]) < 20.0
             if state == SHIFTING:
                 shift_timer -= dt_c
+                releasing = (te > 0.0 or not unloaded) and shift_timer > 0.05
                 if shift_timer <= 0.0:
                     gear += 1
-                    state = LOCKED
+                    state = LOCKED if want else OPEN
+                    releasing = False
+                    te = 0.0
                     engage = 0.0
-            elif throttle > 0.01 and pedal < br.pedal_preload:
+            elif want:
                 if state == OPEN:
                     gear = preselect(w_mean)
                     rpm_g = gears[gear] * fd * w_mean * _RPM
@@ -228,24 +239,33 @@ def simulate(
                       and gears[gear] * fd * w_mean * _RPM >= pt.shift_rpm):
                     state = SHIFTING
                     shift_timer = pt.shift_time
+                    releasing = True
+            elif state in (SLIP, LOCKED) and (te > 0.0 or (state == LOCKED and not unloaded)):
+                releasing = True
             else:
-                if state != SHIFTING:
-                    state = OPEN
-                    gear = preselect(w_mean)
+                state = OPEN
+                gear = preselect(w_mean)
             ratio = gears[gear] * fd
             rpm = pt.launch_rpm if state == SLIP else max(pt.idle_rpm, ratio * w_mean * _RPM)
-            # traction control on the driven wheels' slip
+            # traction control: a PI loop on the driven wheels' slip that scales the torque
+            # reaching the wheels (engine intervention plus brake-based TCS, no engine lag)
             if pt.traction_control and state in (SLIP, LOCKED):
                 sl = max((omega[i] * re[i] - vx) / max(abs(vx), 2.0) for i in driven)
-                if sl > pt.tcs_slip:
-                    tcs = max(0.05, tcs - dt_c * 30.0 * (sl - pt.tcs_slip) / pt.tcs_slip)
-                else:
-                    tcs = min(1.0, tcs + dt_c * 2.0)
+                err_s = (sl - pt.tcs_slip) / pt.tcs_slip
+                tcs_i = min(1.0, max(0.05, tcs_i - dt_c * TCS_KI * err_s))
+                tcs = min(1.0, max(0.05, tcs_i - TCS_KP * err_s))
             else:
-                tcs = 1.0
-            firing = state in (SLIP, LOCKED)
-            te_cmd = _curve(pt.torque_curve, rpm) * throttle * tcs if firing else 0.0
-            te += (te_cmd - te) * alpha_e
+                tcs_i = tcs = 1.0
+            if releasing:
+                if release_rate <= 0.0:
+                    release_rate = max(te, 1.0) / pt.release_time
+                te = max(0.0, te - release_rate * dt_c)
+            else:
+                release_rate = 0.0
+                firing = state in (SLIP, LOCKED)
+                te_cmd = _curve(pt.torque_curve, rpm) * throttle if firing else 0.0
+                te += (te_cmd - te) * alpha_e
+            coupled_c = state == LOCKED or (state == SHIFTING and releasing)
             engage = min(1.0, engage + dt_c / pt.engage_time) if pt.engage_time > 0 else 1.0
             record = True
             omega_rec = list(omega)
@@ -266,9 +286,9 @@ def simulate(
             fx[i] = f
             q[i] = -rl[i] * f - mrr[i] * tanh(omega[i] / om0)
 
-        coupled = state == LOCKED
+        coupled = coupled_c
         if coupled:
-            tq = te * engage
+            tq = te * engage * tcs
             sinv = sum(1.0 / iw[i] for i in driven)
             sq = 0.0
             for i in driven:
@@ -279,7 +299,7 @@ def simulate(
             for i in driven:
                 ts[i] = tsh
         elif state == SLIP:
-            tsh = eta * ratio * te * engage / nd
+            tsh = eta * ratio * te * engage * tcs / nd
             for i in driven:
                 ts[i] = tsh
         else:
