@@ -39,7 +39,7 @@ class DecelerationDriver:
 
     Feed-forward pedal from the nominal brake gain plus a PI loop on the measured deceleration.
     The target is ramped in over ``ramp`` seconds from ``start``. Below ``stop_speed`` the pedal
-    is held (the driver keeps the car stopped) at no less than ``hold_pedal``.
+    is held; once the car has stopped it rises gently to ``hold_pedal`` (keeping the car stopped).
     """
 
     target: float  #: deceleration [m/s^2], > 0
@@ -51,6 +51,7 @@ class DecelerationDriver:
     stop_speed: float = 0.3  #: [m/s]
     hold_pedal: float = 120.0  #: [N] minimum pedal once stopped
     preload: float = 0.0  #: pedal force before the brakes build pressure [N]
+    hold_rate: float = 200.0  #: [N/s] pedal rise to ``hold_pedal`` once stopped
     _integral: float = field(default=0.0, init=False)
     _stopped: bool = field(default=False, init=False)
     _pedal: float = field(default=0.0, init=False)
@@ -59,8 +60,10 @@ class DecelerationDriver:
         if t < self.start:
             return 0.0, 0.0
         if self._stopped or vx < self.stop_speed:
+            # hold the pedal through the stop, then press to the holding force gently
             self._stopped = True
-            self._pedal = max(self._pedal, self.hold_pedal)
+            if abs(vx) < 0.02 and self._pedal < self.hold_pedal:
+                self._pedal = min(self.hold_pedal, self._pedal + self.hold_rate * dt)
             return self._pedal, 0.0
         ramp = min(1.0, (t - self.start) / self.ramp) if self.ramp > 0 else 1.0
         target = self.target * ramp

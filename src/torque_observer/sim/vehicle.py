@@ -204,6 +204,12 @@ def simulate(
                 re[i] = r0 - rfac * f / kt
                 rl[i] = r0 - f / kt
                 mrr[i] = fr * f * rl[i]
+            if k == 0:
+                # start in steady free rolling: the tyre force balances the rolling resistance
+                for i in range(4):
+                    kap0 = -fr * max(fz[i], 50.0) / kx[i] if vx > 0.0 else 0.0
+                    u[i] = sig[i] * kap0
+                    omega[i] = vx * (1.0 + kap0) / re[i]
             ax_meas += (ax - ax_meas) * min(1.0, dt_c / 0.02)
             pedal, throttle = driver.control(t, vx, ax_meas, dt_c)
             p_cmd = min(br.max_pressure, br.pedal_gain * max(0.0, pedal - br.pedal_preload))
