@@ -3,8 +3,8 @@
 ``$NOTIFY_SOCKET`` names the socket (a leading ``@`` means Linux's abstract namespace);
 ``$WATCHDOG_USEC`` (and ``$WATCHDOG_PID``, when set, must be our PID) asks for ``WATCHDOG=1``
 at least that often: :class:`Notifier` suggests half of it (REFERENCE.md s.5). Outside systemd
-every call is a cheap no-op. Send errors are logged once and never raised: the daemon must not die
-because its supervisor went away.
+every call is a cheap no-op. Sends never block (a full queue drops the notification) and errors
+are logged once and never raised: the daemon must not stall or die because of its supervisor.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ class Notifier:
         self.watchdog_interval: float | None = None  #: [s] half of $WATCHDOG_USEC, or None
         self._sock: socket.socket | None = None
         self._warned = False
+        self.dropped = 0  #: notifications not sent because systemd's queue was full
         addr = env.get("NOTIFY_SOCKET", "")
         if addr and (addr.startswith("/") or addr.startswith("@")):
             self.address = "\0" + addr[1:] if addr.startswith("@") else addr
@@ -46,7 +47,11 @@ class Notifier:
         try:
             if self._sock is None:
                 self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM | socket.SOCK_CLOEXEC)
+                self._sock.setblocking(False)  # a full receiver queue must never stall the loop
             self._sock.sendto(payload, self.address)
+        except BlockingIOError:
+            self.dropped += 1
+            return False
         except OSError as err:
             if not self._warned:
                 log.warning("cannot notify systemd at %s: %s", self.address.lstrip("\0"), err)

@@ -1,0 +1,136 @@
+"""The DBC: loads strictly, carries what the daemon and users rely on, golden output frames."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cantools
+import pytest
+from cantools.autosar.end_to_end import compute_profile2_crc
+
+from torque_observer import e2e
+from torque_observer.codec import (
+    OUTPUT_SIGNALS,
+    ObserverState,
+    OutputEncoder,
+    StatusValues,
+    resolve,
+)
+
+DBC_DIR = Path(__file__).resolve().parents[2] / "dbc"
+
+
+@pytest.mark.parametrize("path", sorted(DBC_DIR.glob("*.dbc")), ids=lambda p: p.name)
+def test_every_dbc_loads_strictly_with_cycle_times_and_comments(path):
+    db = cantools.database.load_file(str(path), strict=True)
+    assert db.messages
+    for msg in db.messages:
+        assert 0x100 <= msg.frame_id <= 0x3FF, msg.name
+        assert msg.cycle_time, f"{msg.name} has no GenMsgCycleTime"
+        assert msg.comment, f"{msg.name} has no comment"
+        for sig in msg.signals:
+            assert sig.comment, f"{msg.name}.{sig.name} has no comment"
+
+
+def test_every_configured_signal_exists(cfg, db):
+    mapping = resolve(cfg)
+    for spec in mapping.inputs:
+        msg = db.get_message_by_name(spec.message.name)
+        for name in spec.signals:
+            msg.get_signal_by_name(name)
+    for name, signals in OUTPUT_SIGNALS.items():
+        msg = db.get_message_by_name(name)
+        assert {s.name for s in msg.signals} >= set(signals)
+
+
+def test_resolution_and_range_suit_the_observer(db):
+    ws = db.get_message_by_name("WheelSpeeds")
+    for s in ws.signals:
+        assert s.is_signed and s.scale <= 0.01 and s.unit == "rad/s" and s.maximum >= 300
+    for s in db.get_message_by_name("WheelLoads").signals[2:]:
+        assert s.unit == "N" and s.maximum >= 20000 and s.scale <= 2.5
+    tq = db.get_message_by_name("WheelTorqueEstimate")
+    for w in ("FL", "FR", "RL", "RR"):
+        s = tq.get_signal_by_name(f"Torque_{w}")
+        assert s.scale <= 0.5 and s.minimum <= -5000 and s.maximum >= 5000
+    assert ws.cycle_time == 10 and db.get_message_by_name("BrakeStatus").cycle_time == 20
+
+
+def _golden_estimate(db):
+    enc = OutputEncoder(db)
+    p = enc.clamp_estimate(1.0, True, False, False, 27.5, (-1234.5, -1230.25, -600.0, -598.75),
+                           (-4049.5, -4035.0, -1968.0, -1963.5))
+    return enc, enc.estimate_frames(p)
+
+
+def test_golden_estimate_frames(db):
+    _, frames = _golden_estimate(db)
+    got = [(f.arbitration_id, f.data.hex()) for f in frames]
+    assert got == [
+        (0x200, "9020b6ecc7ec0000"),  # front torques, counter 0, valid
+        (0x200, "b531a0f6a5f60000"),  # rear torques, counter 1
+        (0x201, "32205de07ae00000"),
+        (0x201, "1231a0f0a9f00000"),
+        (0x202, "5e107c15"),  # 27.5 m/s = 5500 x 0.005 = 0x157c
+    ]
+
+
+def test_golden_status_frames(db):
+    enc = OutputEncoder(db)
+    s = StatusValues(estimates_valid=True, speeds_fresh=True, loads_fresh=True,
+                     state=ObserverState.RUNNING, speeds_age=0.004, loads_age=0.0071,
+                     brake_age=0.0123, resets=1, overruns=2, error_frames=3, unknown_ids=4,
+                     dlc_errors=5, range_errors=6, e2e_errors=7, tx_drops=300)
+    got = [f.data.hex() for f in enc.status_frames(s, 1.0)]
+    assert got == ["08c01704070c0102", "52d103040506072c"]  # 300 tx drops -> 300 mod 256 = 0x2c
+    page1 = db.decode_message(0x203, bytes.fromhex(got[1]), decode_choices=False)
+    assert page1["TxDropCount"] == 44 and page1["E2EErrorCount"] == 7
+
+
+def test_output_crc_matches_cantools_profile2(db):
+    enc, frames = _golden_estimate(db)
+    for f in frames:
+        name = db.get_message_by_frame_id(f.arbitration_id).name
+        ids = enc.ids[name]
+        counter = f.data[1] & 0x0F
+        assert compute_profile2_crc(bytes(f.data), ids[counter]) == f.data[0]
+        assert e2e.check_crc(f.data, ids)
+        broken = bytearray(f.data)
+        broken[-1] ^= 0x01
+        assert not e2e.check_crc(broken, ids)
+
+
+def test_counters_advance_per_frame_of_an_id_and_wrap(db):
+    enc = OutputEncoder(db)
+    p = enc.clamp_estimate(0.0, True, False, False, 1.0, (0,) * 4, (0,) * 4)
+    counters = []
+    for _ in range(10):
+        counters += [f.data[1] & 0x0F for f in enc.estimate_frames(p) if f.arbitration_id == 0x202]
+    assert counters == list(range(10))
+    torque = []
+    for _ in range(9):
+        torque += [f.data[1] & 0x0F for f in enc.estimate_frames(p) if f.arbitration_id == 0x200]
+    assert torque == [(20 + i) % 16 for i in range(18)]
+
+
+def test_values_are_clamped_and_then_invalid(db):
+    enc = OutputEncoder(db)
+    p = enc.clamp_estimate(0.0, True, False, False, float("nan"), (9000, 0, 0, 0), (0,) * 4)
+    assert not p.valid and p.speed == 0.0 and p.torque[0] == 8000.0
+    ok = enc.clamp_estimate(0.0, True, False, False, 10.0, (7999, 0, 0, 0), (0,) * 4)
+    assert ok.valid
+    frames = enc.estimate_frames(p)
+    for f in frames:
+        d = db.decode_message(f.arbitration_id, bytes(f.data), decode_choices=False)
+        assert not any(v for k, v in d.items() if k.endswith("Valid"))
+
+
+def test_input_frames_round_trip_with_e2e(db, inputs):
+    f = inputs.wheel_speeds([65.57, 65.58, -1.0, 327.67])
+    assert f.data.hex() == "9d199e199cffff7f"
+    d = db.decode_message(f.arbitration_id, bytes(f.data), decode_choices=False)
+    assert d["WheelSpeed_RL"] == pytest.approx(-1.0) and d["WheelSpeed_RR"] == pytest.approx(327.67)
+    loads = inputs.wheel_loads([4000, 4002.5, 0, 20000])
+    assert e2e.check_crc(loads.data, e2e.data_id_list(0x10))
+    d = db.decode_message(loads.arbitration_id, bytes(loads.data), decode_choices=False)
+    assert [d[f"WheelLoad_{w}"] for w in ("FL", "FR", "RL", "RR")] == [4000, 4002.5, 0, 20000]

@@ -1,0 +1,184 @@
+"""The live loop on a scripted bus and fake clock: deadlines, overruns, bus faults, sd_notify."""
+
+from __future__ import annotations
+
+import errno
+import os
+import socket
+
+import can
+import pytest
+
+from torque_observer.codec import ObserverState, resolve
+from torque_observer.errors import BusError
+from torque_observer.runtime import Core, Runtime
+from torque_observer.sdnotify import Notifier
+
+from .fakes import FakeBus, FakeClock, op_error
+from .helpers import braking_frames
+
+
+def traffic(inputs, start: float, duration: float, skip=lambda t: False):
+    """(t, frame) on the fake clock from a synthetic stop beginning at ``start``."""
+    return [(start + f.timestamp, f) for f in braking_frames(inputs, duration=duration)
+            if not skip(start + f.timestamp)]
+
+
+def make(cfg, clock, script, send_fault=None, notifier=None, on_tick=None):
+    bus = FakeBus(clock, script, send_fault)
+    ticks = []
+
+    def record(core, t):
+        ticks.append((t, core.last.valid, core.status(t).state))
+        if on_tick is not None:
+            on_tick(core, t)
+
+    rt = Runtime(Core(cfg, resolve(cfg)), bus, channel="fake0", clock=clock,
+                 notifier=notifier, on_tick=record)
+    return rt, bus, ticks
+
+
+def test_ticks_fall_on_absolute_deadlines_and_estimates_go_out(cfg, inputs):
+    clock = FakeClock()
+    t0 = clock.s
+    rt, bus, ticks = make(cfg, clock, traffic(inputs, t0 + 0.003, 1.0))
+    assert rt.run(duration=1.0) == 0
+    times = [t for t, _, _ in ticks]
+    assert len(times) == 100
+    assert all(abs((t - t0) - 0.01 * k) < 1e-6 for k, t in enumerate(times))  # no drift
+    assert rt.overruns == 0
+    assert all(v for _, v, _ in ticks[5:])
+    ids = [m.arbitration_id for _, m in bus.sent]
+    assert ids.count(0x200) == 200 and ids.count(0x202) == 100 and ids.count(0x203) == 20
+
+
+def test_slow_ticks_count_overruns_and_keep_the_phase(cfg, inputs):
+    clock = FakeClock()
+    t0 = clock.s
+    slow = {20, 50}
+
+    def stall(core, t):
+        if core.ticks in slow:
+            clock.ns += 35_000_000  # this tick took 35 ms
+
+    rt, _, ticks = make(cfg, clock, traffic(inputs, t0, 1.0), on_tick=stall)
+    rt.run(duration=1.0)
+    assert rt.overruns == 6  # each stall misses three 10 ms deadlines
+    times = [t - t0 for t, _, _ in ticks]
+    assert all(abs(t / 0.01 - round(t / 0.01)) < 1e-4 for t in times)  # still on the grid
+    assert len(times) == 100 - 6
+
+
+def test_interface_down_keeps_running_invalid_then_recovers(cfg, inputs):
+    clock = FakeClock()
+    t0 = clock.s
+    down, up = t0 + 0.5, t0 + 0.8
+    script = traffic(inputs, t0, 1.5, skip=lambda t: down <= t < up)
+    script.append((down, op_error(errno.ENETDOWN)))
+
+    def send_fault(t, msg):
+        return op_error(errno.ENETDOWN, "Failed to transmit") if down <= t < up else None
+
+    rt, bus, ticks = make(cfg, clock, script, send_fault=send_fault)
+    assert rt.run(duration=1.5) == 0
+    during = [(v, s) for t, v, s in ticks if down + 0.001 < t < up]
+    assert during and not any(v for v, _ in during)
+    assert all(s == ObserverState.BUS_DOWN for _, s in during)
+    after = [v for t, v, _ in ticks if t > up + 0.05]
+    assert after and all(after)
+    down_ticks = [k for k, (t, *_) in enumerate(ticks) if down <= t < up]
+    status_ticks = [k for k in down_ticks if k % rt.core.status_every == 0]
+    assert rt.core.stats.tx_drops == 5 * len(down_ticks) + 2 * len(status_ticks)
+    assert not any(down <= t < up for t, _ in bus.sent)
+
+
+@pytest.mark.parametrize("code", [errno.ENODEV, errno.ENXIO])
+def test_device_gone_on_receive_is_fatal_with_a_clear_message(cfg, inputs, code):
+    clock = FakeClock()
+    script = [*traffic(inputs, clock.s, 0.5), (clock.s + 0.2, op_error(code))]
+    rt, _, _ = make(cfg, clock, script)
+    with pytest.raises(BusError, match=rf"fake0 is gone \({errno.errorcode[code]}"):
+        rt.run(duration=1.0)
+
+
+def test_device_gone_on_send_is_fatal(cfg, inputs):
+    clock = FakeClock()
+    t_gone = clock.s + 0.3
+
+    def send_fault(t, msg):
+        return op_error(errno.ENXIO, "Failed to transmit") if t >= t_gone else None
+
+    rt, _, _ = make(cfg, clock, traffic(inputs, clock.s, 1.0), send_fault=send_fault)
+    with pytest.raises(BusError, match="ENXIO"):
+        rt.run(duration=1.0)
+
+
+def test_enobufs_drops_and_counts_without_blocking(cfg, inputs):
+    clock = FakeClock()
+    t0 = clock.s
+    state = {"n": 0}
+
+    def send_fault(t, msg):
+        state["n"] += 1
+        if state["n"] % 3 == 0:
+            return op_error(errno.ENOBUFS, "Failed to transmit")
+        if state["n"] % 7 == 0:
+            return can.CanOperationError("Transmit buffer full")
+        return None
+
+    rt, bus, ticks = make(cfg, clock, traffic(inputs, t0, 1.0), send_fault=send_fault)
+    rt.run(duration=1.0)
+    n = state["n"]
+    expected = n // 3 + n // 7 - n // 21
+    assert rt.core.stats.tx_drops == expected and len(bus.sent) == n - expected
+    assert len(ticks) == 100 and rt.overruns == 0 and all(v for _, v, _ in ticks[5:])
+
+
+def test_other_receive_errors_and_error_frames_never_stop_the_loop(cfg, inputs):
+    clock = FakeClock()
+    t0 = clock.s
+    script = traffic(inputs, t0, 1.0)
+    script += [(t0 + 0.3, op_error(errno.EIO)),
+               (t0 + 0.4, can.Message(is_error_frame=True, arbitration_id=0x20000040, dlc=8))]
+    rt, _, ticks = make(cfg, clock, script)
+    assert rt.run(duration=1.0) == 0
+    assert rt.core.stats.error_frames == 1 and ticks[-1][1]
+
+
+def test_sd_notify_ready_watchdog_and_status(cfg, inputs):
+    name = f"to-test-notify-{os.getpid()}"
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    sock.bind("\0" + name)
+    try:
+        notifier = Notifier({"NOTIFY_SOCKET": "@" + name, "WATCHDOG_USEC": "200000"})
+        assert notifier.watchdog_interval == pytest.approx(0.1)
+        got: list[str] = []
+        sock.setblocking(False)
+
+        def read(*_):
+            while True:
+                try:
+                    got.append(sock.recv(4096).decode())
+                except BlockingIOError:
+                    return
+
+        clock = FakeClock()
+        rt, _, _ = make(cfg, clock, traffic(inputs, clock.s, 2.5), notifier=notifier,
+                        on_tick=read)
+        rt.run(duration=2.5)
+        read()
+        notifier.close()
+        assert notifier.dropped == 0
+    finally:
+        sock.close()
+    assert got[0].startswith("READY=1\nSTATUS=100 Hz")
+    assert 24 <= sum(m == "WATCHDOG=1" for m in got) <= 26  # every 100 ms over 2.5 s
+    status = [m for m in got if m.startswith("STATUS=")]
+    assert len(status) == 2 and "running" in status[-1] and "speeds ok" in status[-1]
+
+
+def test_watchdog_pid_mismatch_and_no_socket_are_quiet():
+    n = Notifier({"NOTIFY_SOCKET": "@x", "WATCHDOG_USEC": "1000", "WATCHDOG_PID": "1"})
+    assert n.watchdog_interval is None
+    assert not Notifier({}).ready() and not Notifier({}).enabled
+    assert not Notifier({"NOTIFY_SOCKET": "@to-test-nobody-listens"}).status("x")
