@@ -211,10 +211,13 @@ class Core:
             pub = Published(*raw)
         self.last = pub
         if pub.valid != self._was_valid:
-            level = logging.INFO if pub.valid else logging.WARNING
-            if self._was_valid is not None or not pub.valid:
-                log.log(level, "estimates %s: %s", "valid" if pub.valid else "invalid",
-                        self.describe_inputs(now))
+            if self._was_valid is None:
+                log.info("waiting for inputs: %s", self.describe_inputs(now))
+            elif pub.valid:
+                log.info("estimates valid: %s", self.describe_inputs(now))
+            else:
+                self.limited.warning("invalid", now, "estimates invalid: %s",
+                                     self.describe_inputs(now))
             self._was_valid = pub.valid
         if self.ticks % self.status_every == 0:
             st = self.status(now)

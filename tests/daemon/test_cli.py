@@ -1,0 +1,118 @@
+"""The run / replay subcommands as a user (and systemd) sees them: exit codes and messages."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import can
+import pytest
+import yaml
+
+from torque_observer.cli import main
+from torque_observer.config import DEFAULT_CONFIG
+
+from .helpers import braking_frames
+
+
+def write_config(tmp_path: Path, **can_section) -> Path:
+    tree = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    tree["can"].update(can_section)
+    p = tmp_path / "cfg.yaml"
+    p.write_text(yaml.safe_dump(tree))
+    return p
+
+
+def test_config_error_exits_1_with_the_key_path(tmp_path, capsys):
+    p = write_config(tmp_path, receive_filters="sometimes",
+                     inputs={"wheel_speeds": {"unit": "furlong/s"}})
+    assert main(["run", "--config", str(p), "-i", "virtual", "-c", "x"]) == 1
+    err = capsys.readouterr().err
+    assert "can.receive_filters" in err and "can.inputs.wheel_speeds.unit" in err
+
+
+def test_unknown_signal_exits_1_naming_the_key(tmp_path, capsys):
+    p = write_config(tmp_path, inputs={"wheel_loads": {"signals": ["A", "B", "C", "D"]}})
+    assert main(["run", "--config", str(p), "-i", "virtual", "-c", "x"]) == 1
+    err = capsys.readouterr().err
+    assert "can.inputs.wheel_loads.signals[0]" in err and "'A'" in err
+
+
+def test_unopenable_bus_exits_1_with_one_line(capsys):
+    # this machine has no AF_CAN at all; on a CAN host the channel does not exist
+    rc = main(["run", "-i", "socketcan", "-c", "to-test-nonexistent0", "--duration", "0.1"])
+    assert rc == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot open CAN socketcan channel to-test-nonexistent0" in err[0]
+
+
+def test_run_on_a_virtual_bus_for_a_while(capsys):
+    assert main(["run", "-i", "virtual", "-c", f"to-test-run-{os.getpid()}",
+                 "--duration", "0.3"]) == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_signals_stop_the_daemon_cleanly_with_exit_0(sig):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "torque_observer.cli", "-v", "run", "-i", "virtual", "-c", "x"],
+        stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        line = ""
+        while "running at" not in line and time.monotonic() < deadline:
+            line = proc.stderr.readline()  # type: ignore[union-attr]
+        assert "running at 100 Hz" in line
+        proc.send_signal(sig)
+        assert proc.wait(timeout=10) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def _write_log(path: Path, inputs) -> None:
+    with can.Logger(str(path)) as log:
+        for f in braking_frames(inputs, duration=2.0, t0=1_700_000_000.0):
+            log.on_message_received(f)
+
+
+@pytest.mark.parametrize("suffix", [".log", ".blf", ".csv"])
+def test_replay_is_byte_identical_on_re_run(tmp_path, inputs, suffix, capsys):
+    src = tmp_path / "in.log"
+    _write_log(src, inputs)
+    outs = []
+    for i in range(2):
+        out = tmp_path / f"out{i}{suffix}"
+        table = tmp_path / f"est{i}.csv"
+        assert main(["replay", str(src), "-o", str(out), "--csv", str(table)]) == 0
+        outs.append((out.read_bytes(), table.read_bytes()))
+    assert outs[0] == outs[1]
+    assert "500 frames in (1.99 s)" in capsys.readouterr().err
+    rows = outs[0][1].decode().splitlines()
+    assert rows[0].startswith("time,valid,degraded,reset,speed,torque_FL")
+    assert len(rows) == 1 + 201  # a tick per 10 ms over 2 s, plus the closing one
+
+
+def test_replay_of_a_log_reads_the_same_frames_as_live(tmp_path, inputs, db):
+    """Replaying a .log gives the estimates the Core gives for the same frames fed directly."""
+    from torque_observer.codec import decode_estimates
+
+    src = tmp_path / "in.log"
+    _write_log(src, inputs)
+    out = tmp_path / "out.log"
+    assert main(["replay", str(src), "-o", str(out)]) == 0
+    rows = decode_estimates(db, list(can.LogReader(str(out))))
+    assert len(rows) == 201 and all(r["valid"] for r in rows[2:])
+    assert rows[-1]["speed"] == pytest.approx(20 - 6 * 1.99, abs=0.3)
+    assert rows[-1]["time"] == pytest.approx(1_700_000_002.0)
+
+
+def test_replay_missing_input_exits_1(tmp_path, capsys):
+    assert main(["replay", str(tmp_path / "nope.log"), "-o", str(tmp_path / "o.log")]) == 1
+    assert "not found" in capsys.readouterr().err
