@@ -14,7 +14,8 @@ a test-rig run with torque hubs and an optical speed sensor). For each wheel-spe
   (eq. 4) with the reference ``vx``.
 
 :func:`fit` then fits the odd simplified Burckhardt law (eq. 6) per axle, ``c1, c2, c3`` front and
-rear, and optionally the effective radius (``R0`` and ``kz``, which set ``Rr`` and ``Rl``), with
+rear, and optionally the effective free radius ``R0`` (which shifts ``Rr`` and ``Rl``; ``kz`` is
+kept, as it would move the lever arm ``Rl`` five times more than ``Rr``), with
 ``scipy.optimize.least_squares`` (soft-L1 loss) on the mu residual. Samples below ``min_speed``
 (slip ill-conditioned), degraded wheel speeds (0 = below the sensor's range) and torque transients
 (where the tyre's relaxation makes force lag slip: the evaluation's definition) are left out.
@@ -170,8 +171,7 @@ class Fit:
                      f"{self.n_used} wheel samples")
         if self.fit_radius:
             lines += ["vehicle:",
-                      f"  free_radius: {self.free_radius:.5f}        # m, effective R0",
-                      f"  vertical_stiffness: {self.vertical_stiffness:.1f}  # N/m, effective kz"]
+                      f"  free_radius: {self.free_radius:.5f}  # m, effective R0"]
         lines.append("tire:")
         for name, law in (("front", self.front), ("rear", self.rear)):
             lines.append(f"  {name}: {{c1: {law.c1:.5f}, c2: {law.c2:.4f}, c3: {law.c3:.5f}}}")
@@ -241,18 +241,18 @@ def fit(
     laws = (cfg.tire.front, cfg.tire.rear)
     x0 = [laws[0].c1, laws[0].c2, laws[0].c3, laws[1].c1, laws[1].c2, laws[1].c3]
     lo = [0.05, 1.0, 0.0] * 2
-    hi = [3.0, 500.0, 3.0] * 2
+    hi = [2.5, 500.0, 1.5] * 2  # c3 beyond ~1.5 is no tyre (presets: 0 .. 0.67)
     if fit_radius:
-        x0 += [1.0, 1.0]  # relative R0 and kz
-        lo += [0.97, 0.3]
-        hi += [1.03, 3.0]
+        x0 += [1.0]  # relative R0 (kz kept: it would also move the lever arm Rl)
+        lo += [0.97]
+        hi += [1.03]
     axle_idx = np.array(AXLE_OF)
 
     def unpack(x: Sequence[float] | np.ndarray) -> tuple[Burckhardt, Burckhardt, float, float]:
         f = Burckhardt(x[0], x[1], x[2])
         r = Burckhardt(x[3], x[4], x[5])
         if fit_radius:
-            return f, r, r0_0 * x[6], kz_0 * x[7]
+            return f, r, r0_0 * x[6], kz_0
         return f, r, r0_0, kz_0
 
     def residuals(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -312,7 +312,6 @@ def apply_fit(tree: Mapping[str, Any], result: Fit) -> dict[str, Any]:
     if result.fit_radius:
         veh = dict(data.get("vehicle") or {})
         veh["free_radius"] = result.free_radius
-        veh["vertical_stiffness"] = result.vertical_stiffness
         data["vehicle"] = veh
     return data
 

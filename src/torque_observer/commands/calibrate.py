@@ -25,8 +25,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", help="observer configuration (default: config/default.yaml)")
     p.add_argument("-o", "--output", metavar="SNIPPET.yaml", help="write the YAML snippet here")
     p.add_argument("--radius", action="store_true",
-                   help="also fit the effective radius (vehicle.free_radius, "
-                        "vehicle.vertical_stiffness: Rr = R0 - 0.28 Fz/kz, Rl = R0 - Fz/kz)")
+                   help="also fit the effective free radius vehicle.free_radius "
+                        "(Rr = R0 - 0.28 Fz/kz, Rl = R0 - Fz/kz)")
     p.add_argument("--min-speed", type=float, default=5.0, metavar="M_S",
                    help="use samples above this reference speed [m/s] (default 5)")
     p.add_argument("--prior-weight", type=float, default=0.3,
