@@ -63,9 +63,10 @@ def main() -> None:
     e = sim.energy
     lost = kinetic(0) - kinetic(-1)
     diss = e["brakes"] + e["slip"] + e["rolling"] + e["aero"] - e["drive"]
-    print(f"energy over the stop: kinetic lost {lost / 1e3:.2f} kJ; brakes {e['brakes'] / 1e3:.2f}, "
-          f"tyre slip {e['slip'] / 1e3:.2f}, rolling {e['rolling'] / 1e3:.2f}, aero "
-          f"{e['aero'] / 1e3:.2f} kJ; balance {diss / lost:.5f}")
+    print(f"energy over the stop: kinetic lost {lost / 1e3:.2f} kJ; "
+          f"brakes {e['brakes'] / 1e3:.2f}, tyre slip {e['slip'] / 1e3:.2f}, "
+          f"rolling {e['rolling'] / 1e3:.2f}, aero {e['aero'] / 1e3:.2f} kJ; "
+          f"balance {diss / lost:.5f}")
     peak_t = np.max(-sim.torque[m], axis=0)
     print(f"established brake torque per wheel [N m]: {np.round(peak_t, 1).tolist()}")
 
