@@ -88,3 +88,19 @@ def test_overrides_merge_and_validate() -> None:
     assert sc.sensors.wheel_speed.teeth == 48  # the rest of the block stays
     with pytest.raises(ScenarioError, match=r"sensors\.load\.noise"):
         load_scenario("nominal-braking", {"sensors": {"load": {"noise": -1}}})
+
+
+def test_magic_formula_overrides_the_surface_preset() -> None:
+    from torque_observer.sim.tyre import SURFACES
+
+    sc = load_scenario("nominal-braking", {"magic_formula": {"p_k2": 0.0, "p_k3": 0.0,
+                                                             "p_d2": 0.0}})
+    mf = sc.vehicle.magic_formula
+    assert mf is not None and mf.b == SURFACES["dry_asphalt"].b
+    # no load sensitivity left: the force per unit load is the same at any load
+    assert mf.force(0.05, 2000.0) / 2000.0 == pytest.approx(mf.force(0.05, 6000.0) / 6000.0)
+    assert load_scenario("nominal-braking").vehicle.magic_formula is None
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario("nominal-braking", {"magic_formula": {"e": 1.5, "b": -1, "x": 1}})
+    paths = {p for p, _ in exc.value.errors}  # type: ignore[attr-defined]
+    assert {"magic_formula.e", "magic_formula.b", "magic_formula.x"} <= paths

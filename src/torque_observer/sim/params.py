@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .tyre import MagicFormula
+
 G = 9.81  #: gravity [m/s^2]
 
 
@@ -123,6 +125,9 @@ class VehicleParams:
     brakes: BrakeParams = field(default_factory=BrakeParams)
     powertrain: PowertrainParams = field(default_factory=PowertrainParams)
     surface: str = "dry_asphalt"
+    #: The tyre law; None: the surface's preset (:data:`.tyre.SURFACES`). A scenario's
+    #: ``magic_formula:`` section overrides single coefficients of the preset.
+    magic_formula: MagicFormula | None = None
     #: Friction multiplier per axle in the truth only (front, rear): 0.7 front = worn tyres.
     friction_scale: tuple[float, float] = (1.0, 1.0)
     integration: IntegrationParams = field(default_factory=IntegrationParams)

@@ -140,7 +140,7 @@ class Scenario:
 _GE0 = {
     "pitch_error", "noise", "jitter", "drop_rate", "latency", "rolling_resistance",
     "low_speed_damping", "min_speed", "pedal_preload", "engage_time", "release_time", "efficiency",
-    "engine_inertia", "tcs_slip", "p_d2",
+    "engine_inertia", "tcs_slip",
 }
 
 
@@ -270,6 +270,13 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
     if math.isfinite(truth_rate) and abs(1000.0 / truth_rate - round(1000.0 / truth_rate)) > 1e-9:
         root.error("truth_rate", f"must divide 1000 Hz, got {truth_rate:g}")
     surface = root.choice("surface", tuple(SURFACES), "dry_asphalt") or "dry_asphalt"
+    mf_r = root.sub("magic_formula")
+    mf_default = SURFACES[surface]
+    magic = _read_fields(mf_r, mf_default, skip=("e", "p_d2", "p_k2", "p_k3"))
+    signed = {k: mf_r.number(k, lt=1.0 if k == "e" else None, ge=-10.0, le=10.0)
+              for k in ("e", "p_d2", "p_k2", "p_k3") if mf_r.has(k)}
+    magic = replace(magic, **signed)
+    mf_r.finish()
     fs = root.sub("friction_scale")
     scale = (fs.number("front", 1.0, gt=0, le=2), fs.number("rear", 1.0, gt=0, le=2))
     fs.finish()
@@ -308,7 +315,7 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
         raise scenario_error(errors, source)
     vehicle = VehicleParams(
         chassis=chassis, tyre=tyre, brakes=brakes, powertrain=powertrain, surface=surface,
-        friction_scale=scale,
+        friction_scale=scale, magic_formula=magic if magic != mf_default else None,
     )
     return Scenario(
         name=name, description=description, duration=duration, seed=seed,

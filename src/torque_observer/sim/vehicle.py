@@ -84,7 +84,7 @@ class SimResult:
     heave: np.ndarray
     brake: np.ndarray  #: 0/1 brake flag (line pressure above the threshold)
     energy: dict[str, float] = field(default_factory=dict)
-    params: VehicleParams | None = None
+    params: VehicleParams = field(default_factory=VehicleParams)
 
 
 def _curve(points: tuple[tuple[float, float], ...], rpm: float) -> float:
@@ -114,7 +114,7 @@ def simulate(
     n_sub = max(1, round(1.0 / (ig.record_rate * h)))
     dt_c = n_sub * h
     n_rec = round(duration / dt_c) + 1
-    mf = SURFACES[p.surface]
+    mf = p.magic_formula or SURFACES[p.surface]
     scale = (p.friction_scale[0],) * 2 + (p.friction_scale[1],) * 2
     iw = ty.wheel_inertia
     m, hcg, iy = ch.mass, ch.cg_height, ch.pitch_inertia
