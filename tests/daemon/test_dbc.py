@@ -7,6 +7,8 @@ from pathlib import Path
 import cantools
 import pytest
 from cantools.autosar.end_to_end import compute_profile2_crc
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from torque_observer import e2e
 from torque_observer.codec import (
@@ -134,3 +136,26 @@ def test_input_frames_round_trip_with_e2e(db, inputs):
     assert e2e.check_crc(loads.data, e2e.data_id_list(0x10))
     d = db.decode_message(loads.arbitration_id, bytes(loads.data), decode_choices=False)
     assert [d[f"WheelLoad_{w}"] for w in ("FL", "FR", "RL", "RR")] == [4000, 4002.5, 0, 20000]
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data())
+def test_fast_packer_matches_cantools(db, data):
+    from torque_observer.codec import _Packer
+
+    for name in OUTPUT_SIGNALS:
+        msg = db.get_message_by_name(name)
+        mux = [s for s in msg.signals if s.is_multiplexer]
+        pages = mux[0].choices if mux else {None: None}
+        for page in pages:
+            values: dict[str, float] = {}
+            for s in msg.signals:
+                if s.multiplexer_ids and page not in s.multiplexer_ids:
+                    continue
+                if s.is_multiplexer:
+                    values[s.name] = page
+                    continue
+                raw = data.draw(st.integers(round((s.minimum - s.offset) / s.scale),
+                                            round((s.maximum - s.offset) / s.scale)))
+                values[s.name] = raw * s.scale + s.offset
+            assert _Packer(msg).pack(values) == msg.encode(values, strict=True), (name, values)
