@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import math
 import os
 import platform
@@ -26,15 +27,12 @@ import statistics
 import sys
 import threading
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+import can
 
-import can  # noqa: E402
-
-from torque_observer.codec import InputEncoder, resolve  # noqa: E402
-from torque_observer.config import DEFAULT_CONFIG, Config, load_config  # noqa: E402
-from torque_observer.runtime import Core, Runtime  # noqa: E402
+from torque_observer.codec import InputEncoder, resolve
+from torque_observer.config import DEFAULT_CONFIG, Config, load_config
+from torque_observer.runtime import Core, Runtime
 
 
 def with_rate(cfg: Config, rate: float, input_rate: float) -> Config:
@@ -74,15 +72,14 @@ def tick_cost(cfg: Config, n: int) -> dict[str, float]:
     core = Core(cfg, resolve(cfg))
     enc = InputEncoder()
     cycles = synthetic(enc, n, 0.01)
-    spec_s, spec_l = core.speeds.spec, core.loads.spec
+    specs = {st.spec.frame_id: st.spec for st in (core.speeds, core.loads, core.brake) if st}
     dec, obs, out, total = [], [], [], []
     pc = time.perf_counter_ns
     for k, frames in enumerate(cycles):
         t = k * 0.01
         a = pc()
         for f in frames:  # decode + checks, without feeding the observer
-            (spec_s if f.arbitration_id == 0x100 else spec_l).decode(f.data) \
-                if f.arbitration_id != 0x102 else core.brake.spec.decode(f.data)  # type: ignore[union-attr]
+            specs[f.arbitration_id].decode(f.data)
         b = pc()
         for f in frames:  # the real path: decode again + observe
             core.on_frame(f, t + 2e-4)
@@ -137,7 +134,7 @@ def cpu_share(cfg: Config, rate: float, duration: float) -> dict[str, float]:
     th.join()
     for bus in (rx, tx, sink):
         bus.shutdown()
-    periods = [b - a for a, b in zip(tick_times, tick_times[1:], strict=False)]
+    periods = [b - a for a, b in itertools.pairwise(tick_times)]
     jitter = statistics.pstdev(periods) if len(periods) > 2 else math.nan
     return {
         "rate": rate,
