@@ -88,6 +88,8 @@ class Core:
         self._reset_pending = False
         self._was_valid: bool | None = None
         self.limited = RateLimitedLog(log)
+        #: replay clears the BusUp latch itself; the live loop only once a status frame was sent
+        self.auto_clear_bus_event = True
 
     def _state_for(self, name: str) -> InputState:
         if name == "wheel_speeds":
@@ -157,8 +159,13 @@ class Core:
         self.estimate = est
 
     def on_bus_down(self, now: float) -> None:
+        """The interface reported ENETDOWN: outputs invalid, and ``BusUp = 0`` latched."""
         self.bus_up = False
         self.stats.bus_up = False
+
+    def status_delivered(self) -> None:
+        """A status frame went out: the latched ``BusUp = 0`` has been reported, clear it."""
+        self.stats.bus_up = self.bus_up
 
     # -- publishing -----------------------------------------------------------------------
 
@@ -223,7 +230,8 @@ class Core:
             st = self.status(now)
             if self.encoder is not None:
                 frames.extend(self.encoder.status_frames(st, now))
-            st.bus_up = True  # BusUp reports a down-event once per status period
+            if self.auto_clear_bus_event:
+                self.status_delivered()
         self.ticks += 1
         return frames
 
@@ -289,6 +297,9 @@ class Runtime:
         self.stop_event = threading.Event()
         self.ready = False
         self.limited = RateLimitedLog(log)
+        core.auto_clear_bus_event = False
+        enc = core.encoder
+        self._status_id = -1 if enc is None else int(enc.messages["ObserverStatus"].frame_id)
 
     # -- bus I/O with the fault policies ------------------------------------------------------
 
@@ -338,6 +349,8 @@ class Runtime:
         if not self.core.bus_up:
             log.info("the CAN interface %s is back", self.channel)
             self.core.bus_up = True
+        if frame.arbitration_id == self._status_id:
+            self.core.status_delivered()
 
     def _drain(self, now: float) -> None:
         for _ in range(MAX_DRAIN):

@@ -69,7 +69,7 @@ def test_slow_ticks_count_overruns_and_keep_the_phase(cfg, inputs):
     assert len(times) == 100 - 6
 
 
-def test_interface_down_keeps_running_invalid_then_recovers(cfg, inputs):
+def test_interface_down_keeps_running_invalid_then_recovers(cfg, db, inputs):
     clock = FakeClock()
     t0 = clock.s
     down, up = t0 + 0.5, t0 + 0.8
@@ -90,6 +90,11 @@ def test_interface_down_keeps_running_invalid_then_recovers(cfg, inputs):
     status_ticks = [k for k in down_ticks if k % rt.core.status_every == 0]
     assert rt.core.stats.tx_drops == 5 * len(down_ticks) + 2 * len(status_ticks)
     assert not any(down <= t < up for t, _ in bus.sent)
+    # the first status frames after the link came back say BusUp = 0; later ones BusUp = 1
+    status = [db.decode_message(0x203, bytes(m.data)) for t, m in bus.sent
+              if m.arbitration_id == 0x203 and t >= up]
+    assert status[0]["BusUp"] == "Down" and status[-1]["BusUp"] == "Up"
+    assert all(d["BusUp"] == "Up" for d in status[2:])
 
 
 @pytest.mark.parametrize("code", [errno.ENODEV, errno.ENXIO])
