@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 
 from ..errors import ConfigError
 
@@ -60,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         cases = seed_cases()
     else:
         names = args.scenarios or [n for n, _ in list_scenarios()]
-        cases = [Case(n, n) for n in names]
+        cases = [Case(n, Path(n).stem if n.endswith((".yaml", ".yml")) else n) for n in names]
     if not cases:
         raise ConfigError([("", "no scenarios to evaluate")], source)
     results = evaluate_cases(

@@ -1,0 +1,69 @@
+"""Calibration recovers known Burckhardt parameters from a run of the seed's own model."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from torque_observer.calibrate import Samples, fit, open_loop
+from torque_observer.config import DEFAULT_CONFIG, parse_config
+from torque_observer.evaluate import config_tree
+from twin import ramp, simulate
+
+TRUE_FRONT = {"c1": 1.1, "c2": 30.0, "c3": 0.4}
+TRUE_REAR = {"c1": 0.95, "c2": 20.0, "c3": 0.3}
+
+
+def _cfg(tire):
+    tree, src = config_tree(DEFAULT_CONFIG)
+    tree["tire"] = tire
+    return parse_config(tree, src)
+
+
+@pytest.fixture(scope="module")
+def twin_run():
+    """Brake ramps up to high slip, then traction on the front axle: slips of both signs."""
+    cfg = _cfg({"front": TRUE_FRONT, "rear": TRUE_REAR})
+
+    def brake(t):
+        b = ramp(t, 0.5, 3.0, 0.0, 1.0) if t < 3.0 else 0.0
+        return (1800.0 * b, 1800.0 * b, 900.0 * b, 900.0 * b)
+
+    def drive(t):
+        d = ramp(t, 3.2, 5.0, 0.0, 1.0)
+        return (900.0 * d, 900.0 * d, 0.0, 0.0)
+
+    def load(t):
+        return (4200.0, 4200.0, 2700.0, 2700.0)
+
+    run = simulate(cfg, 30.0, 5.0, drive, brake, load, 100.0)
+    return cfg, Samples(t=run.t, omega=run.omega, load=run.load, torque=run.torque, vx=run.vx)
+
+
+def test_fit_recovers_known_parameters(twin_run):
+    _, s = twin_run
+    start = _cfg({"surface": "dry_asphalt"})  # the fit starts from (and is pulled to) a preset
+    res = fit(s, start, prior_weight=0.0, min_speed=3.0)
+    for law, true in ((res.front, TRUE_FRONT), (res.rear, TRUE_REAR)):
+        assert law.c1 == pytest.approx(true["c1"], rel=0.03)
+        assert law.c2 == pytest.approx(true["c2"], rel=0.05)
+        assert law.c3 == pytest.approx(true["c3"], abs=0.05)
+    assert res.rms < 0.03 and res.rms < res.prior_rms / 4  # derivative error at the ramp kinks
+    assert res.r2 > 0.99
+
+
+def test_fit_recovers_radius(twin_run):
+    _, s = twin_run
+    tree, src = config_tree(DEFAULT_CONFIG)
+    tree["tire"] = {"front": TRUE_FRONT, "rear": TRUE_REAR}
+    tree["vehicle"]["free_radius"] = 0.31 * 1.004  # the configured radius is 0.4 % off
+    res = fit(s, parse_config(tree, src), fit_radius=True, prior_weight=0.0, min_speed=3.0)
+    assert res.free_radius == pytest.approx(0.31, abs=2e-4)
+
+
+def test_open_loop_reproduces_the_twin(twin_run):
+    cfg, s = twin_run
+    ol = open_loop(cfg.model(), s, 0.0, 2.0)
+    k = np.searchsorted(s.t, ol.t)
+    assert np.max(np.abs(ol.omega - s.omega[k])) < 0.05
+    assert np.max(np.abs(ol.vx - s.vx[k])) < 0.01
