@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import time
 
 from ..codec import resolve
 from ..config import DEFAULT_CONFIG, load_config
@@ -36,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     previous = install_signal_handlers(runtime.stop)
     try:
         runtime.run(args.duration)
-        log.info("stopping: %s", runtime.core.status_line(0.0, runtime.overruns))
+        log.info("stopping: %s", runtime.core.status_line(time.monotonic(), runtime.overruns))
         return 0
     finally:
         notifier.stopping()
