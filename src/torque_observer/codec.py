@@ -138,6 +138,9 @@ class InputSpec:
     e2e_ids: bytes | None  #: Profile 2 DataIDList when E2E checking is on
     e2e_max_delta: int
     threshold: float
+    #: per signal (start, mask, sign bit, scale, offset) when every configured signal is a plain
+    #: little-endian integer: decoded with shifts, ~4x faster than cantools; else None (cantools)
+    fast: tuple[tuple[int, int, int, float, float], ...] | None = None
 
     @property
     def frame_id(self) -> int:
@@ -150,13 +153,22 @@ class InputSpec:
             raise FrameError(Drop.DLC, f"{msg.name}: {len(data)} bytes, DBC says {msg.length}")
         if self.e2e_ids is not None and not e2e.check_crc(data, self.e2e_ids):
             raise FrameError(Drop.E2E, f"{msg.name}: E2E CRC mismatch")
-        try:
-            decoded = cast(dict[str, Any], msg.decode(bytes(data), decode_choices=False))
-        except Exception as err:  # cantools DecodeError and friends: a malformed payload
-            raise FrameError(Drop.DLC, f"{msg.name}: cannot decode: {err}") from err
+        if self.fast is not None:
+            word = int.from_bytes(data, "little")
+            values: list[Any] = []
+            for start, mask, sign, scale, offset in self.fast:
+                raw = (word >> start) & mask
+                if raw & sign:
+                    raw -= sign << 1
+                values.append(raw * scale + offset)
+        else:
+            try:
+                decoded = cast(dict[str, Any], msg.decode(bytes(data), decode_choices=False))
+            except Exception as err:  # cantools DecodeError and friends: a malformed payload
+                raise FrameError(Drop.DLC, f"{msg.name}: cannot decode: {err}") from err
+            values = [decoded.get(name) for name in self.signals]
         out = []
-        for name, (lo, hi) in zip(self.signals, self.limits, strict=True):
-            value = decoded.get(name)
+        for name, value, (lo, hi) in zip(self.signals, values, self.limits, strict=True):
             if not isinstance(value, int | float):
                 raise FrameError(Drop.DLC, f"{msg.name}.{name} missing from this frame")
             v = float(value)
@@ -253,7 +265,27 @@ def _resolve_input(
         name=name, key=key, message=msg, signals=ic.signals, factor=factor,
         limits=tuple(limits), cycle_time=cycle, timeout=ic.timeout_cycles * cycle,
         e2e_ids=ids, e2e_max_delta=ic.e2e_max_delta, threshold=ic.threshold,
+        fast=_fast_layout(msg, ic.signals),
     )
+
+
+def _fast_layout(
+    msg: DbcMessage, names: Sequence[str]
+) -> tuple[tuple[int, int, int, float, float], ...] | None:
+    """Shift/mask layout of ``names`` if all are unmultiplexed little-endian integers."""
+    if msg.is_container:
+        return None
+    out = []
+    for name in names:
+        try:
+            sig = msg.get_signal_by_name(name)
+        except KeyError:
+            return None
+        if sig.byte_order != "little_endian" or sig.is_float or sig.multiplexer_ids:
+            return None
+        sign = 1 << (sig.length - 1) if sig.is_signed else 0
+        out.append((sig.start, (1 << sig.length) - 1, sign, float(sig.scale), float(sig.offset)))
+    return tuple(out)
 
 
 def resolve(cfg: Config, *, outputs: bool = True) -> Mapping:
@@ -359,8 +391,10 @@ class _Packer:
         fields = self.fields
         for name, value in values.items():
             start, mask, scale, offset = fields[name]
-            raw = round((value - offset) / scale) if scale != 1.0 or offset else int(value)
-            word |= (raw & mask) << start
+            if scale == 1.0 and not offset:
+                word |= (int(value) & mask) << start
+            else:
+                word |= (round((value - offset) / scale) & mask) << start
         return bytearray(word.to_bytes(self.length, "little"))
 
 
@@ -391,6 +425,8 @@ class OutputEncoder:
             raise DbcError(f"{name}: " + "; ".join(problems))
         self.counters = dict.fromkeys(self.messages, 0)
         self._packers = {n: _Packer(m) for n, m in self.messages.items() if _Packer.supports(m)}
+        self._headers = {n: (int(m.frame_id), bool(m.is_extended_frame), int(m.length))
+                         for n, m in self.messages.items()}
         self._limits = {
             (m.name, s.name): (
                 -math.inf if s.minimum is None else float(s.minimum),
@@ -420,21 +456,20 @@ class OutputEncoder:
         return value, True
 
     def _frame(self, mname: str, values: dict[str, Any], t: float) -> can.Message:
-        msg = self.messages[mname]
+        frame_id, extended, length = self._headers[mname]
         counter = self.counters[mname]
         self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
-        values[f"{mname}_CRC"] = 0
-        values[f"{mname}_Counter"] = counter
         packer = self._packers.get(mname)
-        if packer is not None:
+        if packer is not None:  # CRC and counter are written by e2e.protect below
             data = packer.pack(values)
         else:
+            values[f"{mname}_CRC"] = 0
+            values[f"{mname}_Counter"] = counter
+            msg = self.messages[mname]
             data = bytearray(msg.encode(values, scaling=True, padding=False, strict=False))
         e2e.protect(data, self.ids[mname], counter)
-        return can.Message(
-            timestamp=t, arbitration_id=msg.frame_id, is_extended_id=msg.is_extended_frame,
-            dlc=msg.length, data=data,
-        )
+        return can.Message(timestamp=t, arbitration_id=frame_id, is_extended_id=extended,
+                           dlc=length, data=data)
 
     def clamp_estimate(
         self, t: float, valid: bool, degraded: bool, reset: bool, speed: float,

@@ -159,3 +159,24 @@ def test_fast_packer_matches_cantools(db, data):
                                             round((s.maximum - s.offset) / s.scale)))
                 values[s.name] = raw * s.scale + s.offset
             assert _Packer(msg).pack(values) == msg.encode(values, strict=True), (name, values)
+
+
+@settings(max_examples=100, deadline=None)
+@given(payload=st.binary(min_size=8, max_size=8))
+def test_fast_input_decode_matches_cantools(db, payload):
+    from torque_observer.codec import FrameError, resolve
+    from torque_observer.config import DEFAULT_CONFIG, load_config
+
+    mapping = resolve(load_config(DEFAULT_CONFIG))
+    for spec in mapping.inputs:
+        assert spec.fast is not None
+        data = payload[: spec.message.length]
+        ref = spec.message.decode(data, decode_choices=False)
+        expected = [ref[n] * spec.factor for n in spec.signals]
+        in_range = all(lo <= ref[n] <= hi for n, (lo, hi) in zip(spec.signals, spec.limits,
+                                                                 strict=True))
+        if in_range:
+            assert spec.decode(data) == pytest.approx(tuple(expected), abs=1e-9)
+        else:
+            with pytest.raises(FrameError):
+                spec.decode(data)
