@@ -20,7 +20,7 @@ test: test-host test-vm
 
 # the real-SocketCAN tests, in a QEMU guest with vcan0 (tools/vcan-vm, docs/vm.md); one boot
 test-vm: $(STAMP)
-	tools/vcan-vm --venv $(VENV) --timeout 600 --pytest -m vcan tests/vcan
+	tools/vcan-vm --venv $(VENV) --timeout 600 --pytest -v -m vcan tests/vcan
 
 test-host: $(STAMP)
 	$(PY) -m pytest -m "not vcan and not systemd"

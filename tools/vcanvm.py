@@ -312,11 +312,23 @@ def write_job(results: Path, argv: list[str], cwd: Path, venv: Path, guest_timeo
     }
     if not sys.stdout.isatty():
         env["PY_COLORS"] = "0"  # the guest console is a tty; a CI log is not
-    lines = ["#!/bin/sh", "# written by tools/vcanvm.py; run by tools/guest/init inside the chroot"]
+    lines = ["#!/bin/sh", "# written by tools/vcanvm.py; run by tools/guest/init inside the guest"]
     lines += [f"export {k}={shlex.quote(v)}" for k, v in env.items()]
-    lines.append(f"cd {shlex.quote(str(cwd))} || exit 126")
     # the guest-side timeout ends the command first, so its results and exit code still come back
-    lines.append(f"exec timeout -k 10 {guest_timeout} " + shlex.join(argv))
+    run = f"timeout -k 10 {guest_timeout} " + shlex.join(argv)
+    if mode == "vcan":  # the busybox init prints the markers and powers off
+        lines.append(f"cd {shlex.quote(str(cwd))} || exit 126")
+        lines.append(f"exec {run}")
+    else:  # a oneshot under systemd: this script reports and powers off itself
+        lines += [
+            f"echo {shlex.quote(START_MARK)}",
+            f"cd {shlex.quote(str(cwd))} && {run}",
+            "rc=$?",
+            f"echo $rc > {shlex.quote(str(results / 'rc'))}",
+            "sync",
+            'echo "=== vcan-vm: command exit $rc ==="',
+            "systemctl poweroff -ff",
+        ]
     job = results / "job.sh"
     job.write_text("\n".join(lines) + "\n")
     job.chmod(0o755)
@@ -342,14 +354,19 @@ def qemu_command(kernel: Kernel, initramfs: Path, results: Path, memory: str, sm
         "console=ttyS0", "quiet", "loglevel=3", "panic=-1", "rdinit=/init",
         f"vcanvm.results={results}", f"vcanvm.mode={mode}",
     ]
+    if mode == "systemd":
+        # basic.target + the scenario only: none of the host's multi-user services
+        words += ["systemd.unit=vcanvm.target", "systemd.show_status=false"]
     if keep:
         words.append("vcanvm.keep=" + ":".join(str(k) for k in keep))
     append = " ".join(words)
     return [
         "qemu-system-x86_64",
-        # KVM is present here but hung at boot; the default CPU model lacks instructions numpy
-        # needs (SIGILL): REFERENCE.md s.3
-        "-accel", "tcg", "-cpu", "max", "-smp", str(smp), "-m", memory,
+        # KVM is present here but hangs at boot (checked again: -cpu host dies on MSR 0x10a,
+        # -cpu host,-arch-capabilities hangs); the default CPU model lacks instructions numpy
+        # needs (SIGILL): REFERENCE.md s.3. VCAN_VM_ACCEL="-accel kvm -cpu host" where KVM works.
+        *os.environ.get("VCAN_VM_ACCEL", "-accel tcg -cpu max").split(),
+        "-smp", str(smp), "-m", memory,
         "-kernel", str(kernel.vmlinuz), "-initrd", str(initramfs), "-append", append,
         "-virtfs", "local,path=/,mount_tag=hostroot,security_model=none,readonly=on,"
                    "multidevs=remap",
@@ -373,7 +390,8 @@ def run_guest(argv: list[str], *, cache: Path, results: Path, cwd: Path, venv: P
     console = results / "console.log"
     cmd = qemu_command(kernel, initramfs, results, memory, smp, mode,
                        tmp_paths_to_keep([cwd, venv, REPO]))
-    log(f"booting {kernel.package} under TCG (timeout {timeout} s, console in {console})")
+    accel = " ".join(cmd[1:5])
+    log(f"booting {kernel.package} ({accel}; timeout {timeout} s; console in {console})")
     t0 = time.monotonic()
     out_lines: list[str] = []
     state = {"in_cmd": False, "rc": None}
@@ -453,6 +471,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--pytest", action="store_true",
                    help="run the project's pytest in the guest; the remaining arguments go to it")
+    p.add_argument("--systemd", action="store_true",
+                   help="boot systemd as PID 1 (host root under a tmpfs overlay) and run the "
+                        "command from a oneshot unit (issue 7)")
     p.add_argument("--check", action="store_true", help="only report what is missing")
     p.add_argument("--fetch", action="store_true", help="fetch and cache, do not boot")
     p.add_argument("--no-install", action="store_true", help="never call apt-get install")
@@ -508,7 +529,8 @@ def main(argv: list[str] | None = None) -> int:
             raise VmError(f"no virtual environment at {args.venv}: run `make venv` first")
         res = run_guest(cmd, cache=args.cache, results=results, cwd=Path.cwd(),
                         venv=args.venv.resolve(), timeout=args.timeout, memory=args.memory,
-                        smp=args.smp, install=install, echo_boot=args.verbose)
+                        smp=args.smp, install=install, echo_boot=args.verbose,
+                        mode="systemd" if args.systemd else "vcan")
         return res.returncode
     except VmError as err:
         log(f"error: {err}")

@@ -11,6 +11,7 @@ Anywhere else they skip with the reason; ``.ci/run`` fails when they skipped.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +19,12 @@ from pathlib import Path
 import pytest
 
 from .vcanlib import DBC, HOWTO, Candump, Daemon, ensure_vcan0, vcan_problem
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    results = os.environ.get("VCAN_VM_RESULTS")
+    if results:
+        (Path(results) / "figures.json").unlink(missing_ok=True)  # figures of this run only
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

@@ -10,7 +10,9 @@ from __future__ import annotations
 import csv
 import subprocess
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -20,10 +22,9 @@ from .vcanlib import CHANNEL, Feeder, Frame, ip, record_figures, torque_observer
 
 pytestmark = pytest.mark.vcan
 
-WHEELS = ("FL", "FR", "RL", "RR")
 #: issue 4's accuracy figures
 TORQUE_MAE_OF_PEAK = 0.01
-SPEED_MAE = 0.1  # m/s
+SPEED_MAE = 0.1  #: [m/s] largest speed error over the valid samples
 
 
 def decode(db, frames: list[Frame], name: str) -> list[tuple[float, dict]]:
@@ -39,106 +40,135 @@ def latest(db, frames: list[Frame], name: str, **match: int) -> dict:
     return rows[-1]
 
 
-# --------------------------------------------------------------------------- truth
+# --------------------------------------------------------------------------- accuracy
+
+SCENARIO = "nominal-braking"
 
 
 def load_truth(path: Path) -> dict[str, np.ndarray]:
-    """The injector's truth table: a header row, one column per quantity, SI units."""
+    """The injector's truth table (``--truth``): a header row, one column per quantity, SI."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     assert rows, f"{path} is empty"
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-def column(truth: dict[str, np.ndarray], *candidates: str) -> np.ndarray:
-    for c in candidates:
-        if c in truth:
-            return truth[c]
-    raise AssertionError(f"truth has none of {candidates}; columns: {sorted(truth)}")
+@dataclass
+class Braking:
+    """One real-time injection of the scenario on vcan0, and the same traffic replayed."""
+
+    vcan: Any  #: evaluate.Metrics of the recorded frames, at the frames' times (consumer view)
+    vcan_at_sample: Any  #: the same, each estimate at the time of its newest wheel-speed sample
+    replay: Any  #: evaluate.Metrics of the daemon's replay path, same traffic
+    figures: dict[str, Any]
 
 
-def accuracy(db, frames: list[Frame], truth: dict[str, np.ndarray]) -> dict[str, float]:
-    """Estimates from the recorded frames against the truth.
+def figures_of(m: Any) -> dict[str, Any]:
+    return {
+        "torque_mae_pct_of_peak": [round(w.torque_pct, 3) for w in m.wheels],
+        "torque_mae_Nm": [round(w.torque_mae, 1) for w in m.wheels],
+        "peak_torque_Nm": [round(w.peak_torque, 1) for w in m.wheels],
+        "speed_max_err_mps": round(m.speed_max, 4), "speed_rms_err_mps": round(m.speed_rms, 4),
+        "n_valid": m.n_valid, "n_established": m.n_established,
+    }
 
-    Time base: the truth's first row is the first WheelSpeeds frame the injector sent; each
-    estimate frame is compared with the truth at the sample time of the newest WheelSpeeds frame
-    recorded before it (the sample the daemon's tick had), so bus latency does not count as
-    observer error.
+
+@pytest.fixture(scope="module")
+def braking(session: Session, db: Any) -> Braking:
+    """The injector's ``nominal-braking`` in real time through the daemon, recorded by candump.
+
+    The metrics are the lead's (:mod:`torque_observer.evaluate`: valid, not degraded, outside the
+    torque transients; the truth interpolated at each VehicleSpeedEstimate frame's time). The
+    recorded kernel times are moved onto the injector's clock by the first input frame, whose
+    scheduled time the (deterministic) traffic gives.
     """
-    speeds_id = db.get_message_by_name("WheelSpeeds").frame_id
-    t_in = np.array([f.t for f in frames if f.can_id == speeds_id])
-    assert len(t_in) > 100, f"only {len(t_in)} WheelSpeeds frames recorded"
-    tt = column(truth, "t", "time", "time_s", "t_s")
-    t_rel0 = t_in[0] - tt[0]
+    import can
 
-    def sample_time(t: float) -> float:
-        i = int(np.searchsorted(t_in, t, side="right")) - 1
-        return float(t_in[max(i, 0)] - t_rel0)
+    from torque_observer import evaluate
+    from torque_observer.codec import decode_estimates
+    from torque_observer.config import DEFAULT_CONFIG, load_config
+    from torque_observer.inject import generate
+    from torque_observer.sim import load_scenario
 
-    out: dict[str, float] = {}
-    # torques: per wheel, once braking is established (|T| >= 90 % of that wheel's peak first
-    # reached, until it falls below 50 % again or the truth speed drops below 3 m/s)
-    vx_truth = column(truth, "vx", "VehicleSpeed", "speed", "v")
-    peak = 0.0
-    errors = []
-    for w in WHEELS:
-        tq = column(truth, f"torque_{w}", f"T_{w}", f"Torque_{w}", f"torque_{w.lower()}")
-        peak = max(peak, float(np.max(np.abs(tq))))
-    axle = {"FL": 0, "FR": 0, "RL": 1, "RR": 1}
-    torque_frames = decode(db, frames, "WheelTorqueEstimate")
-    for w in WHEELS:
-        tq = column(truth, f"torque_{w}", f"T_{w}", f"Torque_{w}", f"torque_{w.lower()}")
-        wpeak = float(np.max(np.abs(tq)))
-        above = np.abs(tq) >= 0.9 * wpeak
-        if not above.any() or wpeak < 0.05 * peak:
-            continue
-        start = tt[np.argmax(above)]
-        after = (tt >= start) & ((np.abs(tq) < 0.5 * wpeak) | (vx_truth < 3.0))
-        end = tt[np.argmax(after)] if after.any() else tt[-1]
-        e = []
-        for t, d in torque_frames:
-            if d["TorqueAxle"] != axle[w] or not d["TorqueValid"]:
-                continue
-            ts = sample_time(t)
-            if start <= ts <= end:
-                e.append(d[f"Torque_{w}"] - float(np.interp(ts, tt, tq)))
-        assert e, f"no valid {w} torque estimates while braking ({start:.2f}..{end:.2f} s)"
-        out[f"torque_mae_{w}_Nm"] = float(np.mean(np.abs(e)))
-        out[f"torque_n_{w}"] = len(e)
-        errors.extend(e)
-    out["torque_peak_Nm"] = peak
-    out["torque_mae_Nm"] = float(np.mean(np.abs(errors)))
-    out["torque_mae_of_peak"] = out["torque_mae_Nm"] / peak
-    sp = [(sample_time(t), d["VehicleSpeed"]) for t, d in decode(db, frames,
-                                                                 "VehicleSpeedEstimate")
-          if d["SpeedValid"] and not d["SpeedDegraded"]]
-    assert sp, "no valid, non-degraded speed estimates recorded"
-    es = [v - float(np.interp(ts, tt, vx_truth)) for ts, v in sp if tt[0] <= ts <= tt[-1]]
-    out["speed_mae_mps"] = float(np.mean(np.abs(es)))
-    out["speed_max_abs_mps"] = float(np.max(np.abs(es)))
-    out["speed_n"] = len(es)
-    return out
-
-
-# --------------------------------------------------------------------------- the tests
-
-
-def test_injected_braking_estimates_match_truth(session: Session, db) -> None:
     truth_path = session.workdir / "truth.csv"
     t0 = time.time()
     res = subprocess.run(
-        [*torque_observer_cmd(), "inject", "--scenario", "nominal-braking", "-i", "socketcan",
+        [*torque_observer_cmd(), "inject", "--scenario", SCENARIO, "-i", "socketcan",
          "-c", CHANNEL, "--truth", str(truth_path)],
         capture_output=True, text=True, timeout=300, cwd=session.workdir, check=False,
     )
     assert res.returncode == 0, f"inject exited {res.returncode}:\n{res.stdout}{res.stderr}"
     time.sleep(0.3)  # the last ticks' frames
     assert session.daemon.alive(), session.daemon.log()
-    figures = accuracy(db, session.candump.frames(since=t0), load_truth(truth_path))
-    figures["daemon_ready_s"] = round(session.ready_after, 1)
-    record_figures("nominal-braking on vcan0", figures)
-    assert figures["torque_mae_of_peak"] <= TORQUE_MAE_OF_PEAK, figures
-    assert figures["speed_mae_mps"] <= SPEED_MAE, figures
+    t1 = time.time()
+
+    traffic = generate(load_scenario(SCENARIO))
+    input_ids = {m.arbitration_id for m in traffic.messages}
+    frames = session.candump.frames(since=t0)
+    first_in = next(f for f in frames if f.can_id in input_ids)
+    offset = first_in.t - traffic.messages[0].timestamp
+    msgs = [can.Message(timestamp=f.t - offset, arbitration_id=f.can_id, data=f.data,
+                        is_extended_id=f.extended) for f in frames]
+    rows = decode_estimates(db, msgs)
+    undriven = {"fwd": (False, False, True, True), "rwd": (True, True, False, False)}.get(
+        traffic.scenario.vehicle.powertrain.drivetrain, (False, False, False, False))
+    cfg = load_config(DEFAULT_CONFIG)
+    truth = load_truth(truth_path)
+    vcan = evaluate.compute_metrics(evaluate.align("vcan0", SCENARIO, rows, truth, undriven, cfg))
+    # the k-th recorded WheelSpeeds frame carries the k-th sent sample: under TCG the daemon's
+    # ticks run late, and this view takes that lateness (a property of the emulator) out
+    speeds = traffic.samples["WheelSpeeds"]
+    st = np.asarray(speeds["sample_time"])[np.asarray(speeds["sent"], dtype=bool)]
+    speeds_id = db.get_message_by_name("WheelSpeeds").frame_id
+    t_in = np.array([m.timestamp for m in msgs if m.arbitration_id == speeds_id])
+    n = min(len(t_in), len(st))
+    at_sample = []
+    for r in rows:
+        k = int(np.searchsorted(t_in[:n], r["time"], side="right")) - 1
+        if k >= 0:
+            at_sample.append({**r, "time": float(st[k])})
+    vcan_at_sample = evaluate.compute_metrics(
+        evaluate.align("vcan0@sample", SCENARIO, at_sample, truth, undriven, cfg))
+    replay = evaluate.compute_metrics(evaluate.run_scenario(SCENARIO, cfg, traffic=traffic))
+
+    speed_id = db.get_message_by_name("VehicleSpeedEstimate").frame_id
+    during = [f.t for f in frames if f.can_id == speed_id
+              and first_in.t <= f.t <= first_in.t + traffic.duration]
+    figures = {
+        "vcan0": figures_of(vcan), "vcan0_at_sample_time": figures_of(vcan_at_sample),
+        "replay": figures_of(replay),
+        "wheel_speed_frames": {"sent": len(st), "recorded": len(t_in)},
+        "speed_frames_per_s": round(len(during) / traffic.duration, 1),
+        "inject": res.stdout.strip().splitlines()[-1:],
+        "daemon_ready_s": round(session.ready_after, 1), "run_s": round(t1 - t0, 1),
+    }
+    record_figures(f"{SCENARIO} on vcan0", figures)
+    return Braking(vcan, vcan_at_sample, replay, figures)
+
+
+def test_injected_braking_estimates_match_truth(braking: Braking) -> None:
+    """Issue 4's figures, from the frames a consumer on the real bus receives."""
+    worst = braking.vcan.worst_torque_pct
+    assert worst <= 100 * TORQUE_MAE_OF_PEAK, (
+        f"torque MAE {worst:.2f} % of peak > {100 * TORQUE_MAE_OF_PEAK:g} %: {braking.figures}")
+    assert braking.vcan.speed_max <= SPEED_MAE, (
+        f"speed error {braking.vcan.speed_max:.3f} m/s > {SPEED_MAE} m/s: {braking.figures}")
+
+
+def test_realtime_on_vcan_is_as_accurate_as_replay(braking: Braking) -> None:
+    """The kernel path (real time, real sockets, the live loop) adds no error of its own: the
+    recorded estimates are as close to the truth as the replay of the same traffic.
+
+    Compared at sample time: a TCG guest cannot always hold 100 Hz in real time, and a late
+    tick would otherwise count as observer error (the consumer-view figures are recorded too).
+    """
+    v, r = braking.vcan_at_sample, braking.replay
+    assert v.n_established >= 0.5 * r.n_established, braking.figures
+    assert v.worst_torque_pct <= r.worst_torque_pct + 0.5, braking.figures
+    assert v.speed_max <= r.speed_max + 0.05, braking.figures
+
+
+# --------------------------------------------------------------------------- faults
 
 
 COUNTERS = ("DlcErrorCount", "RangeErrorCount", "ErrorFrameCount", "UnknownIdCount",
@@ -156,9 +186,14 @@ def cansend(frame: str, times: int = 1) -> None:
 
 
 def test_bad_and_foreign_frames_are_counted_not_fatal(session: Session, db) -> None:
+    expected = {"DlcErrorCount": 5, "RangeErrorCount": 5, "ErrorFrameCount": 3}
     feeder = Feeder()
     try:
         time.sleep(1.0)
+        # the burst goes out with the feeder paused: under TCG a starved daemon's socket buffer
+        # could otherwise overflow and the kernel drop frames before they are counted
+        feeder.pause()
+        time.sleep(0.3)
         before = counters(db, session.candump.frames())
         t_bad = time.time()
         cansend("100#0102", 5)                      # WheelSpeeds with DLC 2: wrong length
@@ -166,19 +201,26 @@ def test_bad_and_foreign_frames_are_counted_not_fatal(session: Session, db) -> N
         cansend("20000004#0000000000000000", 3)     # error frames (CAN_ERR_FLAG | CAN_ERR_CRTL)
         cansend("123#DEADBEEF", 3)                  # foreign IDs, standard and extended
         cansend("1ABCDEF0#0011223344556677", 3)
-        time.sleep(1.0)                             # two status periods
+        deadline = time.monotonic() + 10.0          # status pages come every 100 ms
+        while True:
+            time.sleep(0.5)
+            after = counters(db, session.candump.frames(since=t_bad))
+            delta = {k: (after[k] - before[k]) % 256 for k in COUNTERS}
+            if all(delta[k] >= v for k, v in expected.items()) or time.monotonic() > deadline:
+                break
+        feeder.resume()
+        time.sleep(1.5)
         assert session.daemon.alive(), session.daemon.log()
-        frames = session.candump.frames()
-        after = counters(db, frames)
+        frames = session.candump.frames(since=t_bad)
     finally:
         feeder.stop()
-    delta = {k: (after[k] - before[k]) % 256 for k in COUNTERS}
-    recent = [d for t, d in decode(db, frames, "VehicleSpeedEstimate") if t > t_bad + 0.5]
+    recent = [d for t, d in decode(db, frames, "VehicleSpeedEstimate")]
     record_figures("bad frames on vcan0", {"counter_deltas": delta, "feeder_sent": feeder.sent})
-    assert delta["DlcErrorCount"] >= 5, delta
-    assert delta["RangeErrorCount"] >= 5, delta
-    assert delta["ErrorFrameCount"] >= 3, delta
-    assert recent and all(d["SpeedValid"] for d in recent), "estimates not valid after bad frames"
+    for k, v in expected.items():
+        assert delta[k] == v, f"{k}: {delta[k]} counted, {v} sent ({delta})"
+    # foreign IDs never reach the daemon (kernel receive filters): they are neither counted nor
+    # harmful; the inputs that follow are taken again
+    assert recent and all(d["SpeedValid"] for d in recent[-10:]), "estimates not valid at the end"
 
 
 def test_link_down_then_up_keeps_running_and_recovers(session: Session, db) -> None:
