@@ -17,7 +17,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from torque_observer.config import Config
-from torque_observer.model import VehicleModel
+from torque_observer.model import VehicleModel, rolling_radius
 
 Profile = Callable[[float], tuple[float, float, float, float]]
 BRAKE_EPS = 0.05  # rad/s
@@ -54,7 +54,8 @@ def simulate(
 ) -> TwinRun:
     """Integrate eq. 7 with Radau (tight tolerances) and sample it at ``rate_hz``."""
     m: VehicleModel = cfg.model()
-    rr0 = [m.free_radius - 0.28 * f / m.vertical_stiffness for f in load(0.0)]
+    rr0 = [rolling_radius(m.free_radius, f, m.vertical_stiffness, m.rolling_radius_factor)
+           for f in load(0.0)]
 
     def torques(t: float, omega: np.ndarray) -> list[float]:
         d, b = drive(t), brake(t)

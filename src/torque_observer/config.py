@@ -158,6 +158,8 @@ class VehicleConfig:
     drag_area: float = 0.0  #: aerodynamic Cd*A [m^2]; 0 neglects drag, as the seed does
     air_density: float = 1.2  #: [kg/m^3]
     rolling_resistance: float = 0.0  #: coefficient f_r [-]; 0 neglects it, as the seed does
+    #: rolling radius Rr = R0 - factor Fz / kz (eq. 4; the seed's 0.28 after Ellis)
+    rolling_radius_factor: float = 0.28
 
     @property
     def driven(self) -> tuple[bool, bool, bool, bool]:
@@ -218,6 +220,7 @@ class Config:
             drag_area=self.vehicle.drag_area,
             air_density=self.vehicle.air_density,
             rolling_resistance=self.vehicle.rolling_resistance,
+            rolling_radius_factor=self.vehicle.rolling_radius_factor,
         )
 
 
@@ -231,6 +234,7 @@ def _read_vehicle(r: Reader) -> VehicleConfig:
         drag_area=r.number("drag_area", 0.0, ge=0, le=20),
         air_density=r.number("air_density", 1.2, gt=0, le=5),
         rolling_resistance=r.number("rolling_resistance", 0.0, ge=0, le=0.2),
+        rolling_radius_factor=r.number("rolling_radius_factor", 0.28, ge=0, le=1),
     )
     r.finish()
     return v

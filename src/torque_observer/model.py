@@ -102,9 +102,11 @@ def loaded_radius(r0: float, fz: float, kz: float) -> float:
     return r0 - fz / kz
 
 
-def rolling_radius(r0: float, fz: float, kz: float) -> float:
-    """Effective rolling radius ``Rr = R0 - 0.28 Fz / kz`` [m] (eq. 4, Ellis)."""
-    return r0 - ROLLING_RADIUS_FACTOR * fz / kz
+def rolling_radius(
+    r0: float, fz: float, kz: float, factor: float = ROLLING_RADIUS_FACTOR
+) -> float:
+    """Effective rolling radius ``Rr = R0 - factor Fz / kz`` [m] (eq. 4, Ellis: factor 0.28)."""
+    return r0 - factor * fz / kz
 
 
 def slip(omega: float, rr: float, vx: float, v_floor: float) -> float:
@@ -125,10 +127,17 @@ def slip_dvx(omega: float, rr: float, vx: float, v_floor: float) -> float:
 
 
 def tire_force(
-    omega: float, vx: float, fz: float, tire: Burckhardt, r0: float, kz: float, v_floor: float
+    omega: float,
+    vx: float,
+    fz: float,
+    tire: Burckhardt,
+    r0: float,
+    kz: float,
+    v_floor: float,
+    rr_factor: float = ROLLING_RADIUS_FACTOR,
 ) -> float:
     """Longitudinal tyre force ``Fx = mu(g) Fz`` [N] (eq. 5) of one wheel."""
-    g = slip(omega, rolling_radius(r0, fz, kz), vx, v_floor)
+    g = slip(omega, rolling_radius(r0, fz, kz, rr_factor), vx, v_floor)
     return friction(g, tire.c1, tire.c2, tire.c3) * fz
 
 
@@ -163,11 +172,13 @@ class VehicleModel:
     drag_area: float = 0.0
     air_density: float = 1.2
     rolling_resistance: float = 0.0
+    rolling_radius_factor: float = ROLLING_RADIUS_FACTOR
 
     def forces(self, omega: Sequence[float], vx: float, fz: Sequence[float]) -> list[float]:
         """The four tyre forces [N] (eq. 5)."""
         r0, kz, vf = self.free_radius, self.vertical_stiffness, self.v_floor
-        return [tire_force(omega[i], vx, fz[i], self.tires[i], r0, kz, vf) for i in range(4)]
+        k = self.rolling_radius_factor
+        return [tire_force(omega[i], vx, fz[i], self.tires[i], r0, kz, vf, k) for i in range(4)]
 
     def derivatives(
         self, omega: Sequence[float], vx: float, fz: Sequence[float], torque: Sequence[float]

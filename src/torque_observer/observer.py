@@ -55,10 +55,7 @@ from functools import lru_cache
 from typing import NamedTuple
 
 from .config import Config
-from .model import (
-    ROLLING_RADIUS_FACTOR,
-    ROLLING_RESISTANCE_OMEGA0,
-)
+from .model import ROLLING_RESISTANCE_OMEGA0
 
 Vec4 = tuple[float, float, float, float]
 
@@ -81,6 +78,7 @@ class Params:
     inertia: Vec4
     r0: float
     kz: float
+    rr_factor: float  #: Rr = R0 - rr_factor Fz / kz (eq. 4)
     c1: Vec4
     c2: Vec4
     c3: Vec4
@@ -106,6 +104,7 @@ class Params:
             inertia=v.wheel_inertia,
             r0=v.free_radius,
             kz=v.vertical_stiffness,
+            rr_factor=v.rolling_radius_factor,
             c1=tuple(t.c1 for t in tires),  # type: ignore[arg-type]
             c2=tuple(t.c2 for t in tires),  # type: ignore[arg-type]
             c3=tuple(t.c3 for t in tires),  # type: ignore[arg-type]
@@ -197,7 +196,7 @@ def _wheel_terms(
     ``bias`` [N] is added to the force of this wheel (the driven axle's share of ``B``).
     """
     rl = p.r0 - fz / p.kz  # eq. 2
-    rr = p.r0 - ROLLING_RADIUS_FACTOR * fz / p.kz  # eq. 4
+    rr = p.r0 - p.rr_factor * fz / p.kz  # eq. 4
     fx, dfdv = _force(omega * rr, vx, fz, p.c1[i], p.c2[i], p.c3[i], p.v_floor)
     m_rr = p.f_r * fz * rl * math.tanh(omega / ROLLING_RESISTANCE_OMEGA0) if p.f_r else 0.0
     return fx + bias, dfdv, -(rl * (fx + bias) + m_rr) / p.inertia[i]  # eq. 1/7
@@ -253,7 +252,7 @@ _NONE_FREE = (False, False, False, False)
 def initial_state(p: Params, t: float, omega: Sequence[float], load: Sequence[float]) -> State:
     """State from a first measurement: wheels at rest relative to the model (no acceleration)."""
     fz = _clip_fz(p, load)
-    rr = [p.r0 - ROLLING_RADIUS_FACTOR * f / p.kz for f in fz]
+    rr = [p.r0 - p.rr_factor * f / p.kz for f in fz]
     ref = [i for i in range(4) if not p.driven[i]] or [0, 1, 2, 3]
     vx = sum(omega[i] * rr[i] for i in ref) / len(ref)
     w = tuple(float(o) for o in omega)
@@ -285,13 +284,13 @@ def step(
     Pure: returns the new state and which wheels were treated as free rolling.
     """
     h = t - s.t
-    r0, kz, inertia, driven = p.r0, p.kz, p.inertia, p.driven
+    r0, kz, inertia, driven, rrk = p.r0, p.kz, p.inertia, p.driven, p.rr_factor
     fz = _clip_fz(p, load)
     rl = [0.0] * 4
     wr = [0.0] * 4
     for i in range(4):
         rl[i] = r0 - fz[i] / kz  # eq. 2
-        wr[i] = omega[i] * (r0 - ROLLING_RADIUS_FACTOR * fz[i] / kz)  # eq. 4: omega Rr
+        wr[i] = omega[i] * (r0 - rrk * fz[i] / kz)  # eq. 4: omega Rr
     free = _free_rolling(p, s, brake)
 
     # Speed error seen by free-rolling undriven wheels: their (phantom) torque means vx is off.
