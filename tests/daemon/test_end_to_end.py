@@ -23,9 +23,12 @@ import pytest
 
 from torque_observer import Observer
 from torque_observer.cli import main
-from torque_observer.codec import Published, decode_estimates
+from torque_observer.codec import Published, decode_estimates, resolve
 from torque_observer.commands.demo import errors_vs_truth, run_live
 from torque_observer.replay import run_replay
+from torque_observer.runtime import Core
+
+from .helpers import config
 
 pytestmark = pytest.mark.slow
 WHEELS = ("FL", "FR", "RL", "RR")
@@ -151,3 +154,13 @@ def test_print_figures(live, replayed, ideal):
     print(f"live: {len(run.ticks)} ticks, {run.overruns} overruns, injector late frames "
           f"{run.injector.late}, mean send error {run.injector.mean_error * 1e3:.3f} ms")
     assert e["valid"] > 0.9
+
+
+def test_injector_frames_pass_input_e2e_checks(db, traffic):
+    """The injector's WheelLoads/BrakeStatus CRCs and counters agree with the daemon's check."""
+    cfg = config(inputs={"wheel_loads": {"e2e": True}, "brake": {"e2e": True}})
+    core = Core(cfg, resolve(cfg))
+    for m in traffic.messages:
+        core.on_frame(m, m.timestamp)
+    assert core.loads.accepted > 700 and core.brake is not None and core.brake.accepted > 350
+    assert core.stats.e2e_errors == 0
