@@ -53,10 +53,11 @@ class TyreParams:
     #: Effective rolling radius ``Re = R0 - rolling_radius_factor Fz/kz``: ~1/3 of the deflection
     #: for radial tyres (Rajamani, Vehicle Dynamics and Control, s.13.4) -- not the seed's 0.28.
     rolling_radius_factor: float = 1.0 / 3.0
-    #: Carcass longitudinal stiffness [N/m]: relaxation length sigma = Kx / c_x (~0.25 m at
-    #: nominal load on dry asphalt; Pacejka s.7.2: 0.1-0.5 m for passenger tyres).
+    #: Carcass longitudinal stiffness [N/m]: relaxation length sigma = Kx / c_x at small slip
+    #: (~0.25 m at nominal load on dry asphalt; Pacejka s.7.2: 0.1-0.5 m for passenger tyres),
+    #: shorter as the tyre saturates (secant stiffness).
     carcass_stiffness: float = 300_000.0
-    min_relaxation: float = 0.02  #: floor of the relaxation length [m]
+    min_relaxation: float = 0.005  #: floor of the relaxation length [m]
     #: Low-speed slip damping [N s/m] faded in below ``low_speed`` (Pacejka s.8.6 k_Vlow): damps
     #: the tyre-spring modes that the relaxation equation leaves undamped near standstill.
     low_speed_damping: float = 13_000.0

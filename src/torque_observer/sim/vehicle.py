@@ -12,10 +12,13 @@ Equations (SI units, wheel order FL, FR, RL, RR, forward positive):
   are the axle suspension forces (spring + damper) about static equilibrium. Quasi-statically
   the front axle gains ``-h sum Fx / L``: the textbook ``m a h / L`` load transfer. Wheel loads
   are the static share plus half the axle's suspension force. Drag acts at the CG height.
-* Tyre (transient, Pacejka s.7.2): the carcass deflection ``u`` obeys
-  ``du/dt = (omega Re - vx) - |vx| u / sigma`` with ``sigma = Kx / c_x``; the transient slip is
-  ``k' = u / sigma`` plus a low-speed damping term, and ``Fx = MF(k', Fz)``. At standstill this is a
-  spring, so the slip stays finite at ``vx = 0`` (no division by the speed anywhere).
+* Tyre (transient, Pacejka s.7.2): the relaxed slip ``k'`` obeys
+  ``sigma dk'/dt = (omega Re - vx) - |vx| k'`` and ``Fx = MF(k' + low-speed damping term, Fz)``.
+  The relaxation length is the secant slip stiffness over the carcass stiffness,
+  ``sigma = (Fx / k') / c_x`` (``Kx / c_x`` in the linear range), so the carcass deflection
+  ``sigma k' = Fx / c_x`` stays physical when the tyre slides. At standstill this is a spring, so
+  the slip stays finite at ``vx = 0`` (no division by the speed anywhere); a tyre that slides
+  into a stop sticks with the force it had, on the elastic branch of the law.
 * Wheel: ``Iw domega/dt = T_drive + T_brake - Rl Fx - M_rr``, ``Rl = R0 - Fz/kz``,
   ``M_rr = f_r Fz Rl tanh(omega/omega0)``. ``T_brake`` is dry friction: it opposes the rotation and
   can hold a stopped wheel with whatever torque is needed, up to its capacity (stick/slip is decided
@@ -44,7 +47,7 @@ import numpy as np
 from ..errors import ScenarioError
 from .driver import Driver
 from .params import G, VehicleParams
-from .tyre import SURFACES
+from .tyre import SURFACES, peak
 
 _RPM = 60.0 / (2.0 * math.pi)
 #: clutch states
@@ -96,6 +99,22 @@ def _curve(points: tuple[tuple[float, float], ...], rpm: float) -> float:
     return 0.0
 
 
+def _elastic_slip(
+    force: float, b: float, c: float, d: float, e: float, k_peak: float, sign: float
+) -> float:
+    """The slip on ``[0, k_peak]`` where the Magic Formula gives ``force`` (bisection), signed."""
+    target = min(force, d)
+    lo, hi = 0.0, k_peak
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        x = b * mid
+        if d * math.sin(c * math.atan(x - e * (x - math.atan(x)))) < target:
+            lo = mid
+        else:
+            hi = mid
+    return math.copysign(0.5 * (lo + hi), sign)
+
+
 def static_loads(p: VehicleParams) -> tuple[float, float]:
     """Static vertical load per wheel ``(front, rear)`` [N] from the CG position."""
     ch = p.chassis
@@ -140,13 +159,17 @@ def simulate(
     nd = len(driven)
     gears, fd, eta, je = pt.gears, pt.final_drive, pt.efficiency, pt.engine_inertia
     c_mf, e_mf = mf.c, mf.e
+    kpk0 = peak(mf, mf.fz0, n=2001)[1]  # slip at the peak force, nominal load
+    b_nom = mf.coefficients(mf.fz0)[0]
+    v_stick = 0.3  # [m/s]
 
     # state
     fz = [fzf0, fzf0, fzr0, fzr0]
     re = [r0 - rfac * f / kt for f in fz]
     vx = float(initial_speed)
     omega = [vx / re[i] for i in range(4)]
-    u = [0.0] * 4
+    kr = [0.0] * 4  # transient (relaxed) slip k' per wheel
+    sig = [0.1] * 4
     phi = [0.0] * 4
     z = zd = th = thd = 0.0
     pressure = 0.0
@@ -165,7 +188,7 @@ def simulate(
     bb = [0.0] * 4
     dd = [0.0] * 4
     kx = [1.0] * 4
-    sig = [0.1] * 4
+    kpk = [0.2] * 4
     rl = [r0] * 4
     mrr = [0.0] * 4
     cap = [0.0] * 4
@@ -200,7 +223,7 @@ def simulate(
                 bb[i] = kpf / (c_mf * mu)
                 dd[i] = mu * f * scale[i]
                 kx[i] = kpf * f * scale[i]
-                sig[i] = max(kx[i] / cx, smin)
+                kpk[i] = kpk0 * b_nom / bb[i]
                 re[i] = r0 - rfac * f / kt
                 rl[i] = r0 - f / kt
                 mrr[i] = fr * f * rl[i]
@@ -208,7 +231,7 @@ def simulate(
                 # start in steady free rolling: the tyre force balances the rolling resistance
                 for i in range(4):
                     kap0 = -fr * max(fz[i], 50.0) / kx[i] if vx > 0.0 else 0.0
-                    u[i] = sig[i] * kap0
+                    kr[i] = kap0
                     omega[i] = vx * (1.0 + kap0) / re[i]
             ax_meas += (ax - ax_meas) * min(1.0, dt_c / 0.02)
             pedal, throttle = driver.control(t, vx, ax_meas, dt_c)
@@ -286,9 +309,15 @@ def simulate(
         q = [0.0] * 4
         for i in range(4):
             s = omega[i] * re[i] - vx
-            kap = u[i] / sig[i] + wlow * clow / kx[i] * s
+            kap = kr[i] + wlow * clow / kx[i] * s
             x = bb[i] * kap
             f = dd[i] * sin(c_mf * atan(x - e_mf * (x - atan(x))))
+            # relaxation length from the secant slip stiffness: Kx/c_x in the linear range,
+            # shorter as the tyre saturates, so the carcass deflection sigma k' = Fx/c_x stays
+            # physical when the tyre slides
+            ak = abs(kap)
+            sec = abs(f) / ak if ak > 1e-3 else kx[i]
+            sig[i] = max(min(sec, kx[i]) / cx, smin)
             fx[i] = f
             q[i] = -rl[i] * f - mrr[i] * tanh(omega[i] / om0)
 
@@ -346,7 +375,12 @@ def simulate(
             omega[i] = w_new
             phi[i] += h * wm
             s_new = w_new * re[i] - vx
-            u[i] = (u[i] + h * s_new) / (1.0 + h * avx / sig[i])
+            k_new = (kr[i] + h * s_new / sig[i]) / (1.0 + h * avx / sig[i])
+            if avx < v_stick and abs(k_new) > kpk[i]:
+                # nearly stopped while sliding: the patch sticks, holding the force it had on
+                # the elastic (rising) branch of the law, from where it can only unload
+                k_new = _elastic_slip(abs(f), bb[i], c_mf, dd[i], e_mf, kpk[i], k_new)
+            kr[i] = k_new
 
         if record:
             j = k // n_sub
