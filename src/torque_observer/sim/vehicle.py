@@ -168,7 +168,7 @@ def simulate(
     re = [r0 - rfac * f / kt for f in fz]
     vx = float(initial_speed)
     omega = [vx / re[i] for i in range(4)]
-    kr = [0.0] * 4  # transient (relaxed) slip k' per wheel
+    krel = [0.0] * 4  # transient (relaxed) slip k' per wheel
     sig = [0.1] * 4
     phi = [0.0] * 4
     z = zd = th = thd = 0.0
@@ -231,7 +231,7 @@ def simulate(
                 # start in steady free rolling: the tyre force balances the rolling resistance
                 for i in range(4):
                     kap0 = -fr * max(fz[i], 50.0) / kx[i] if vx > 0.0 else 0.0
-                    kr[i] = kap0
+                    krel[i] = kap0
                     omega[i] = vx * (1.0 + kap0) / re[i]
             ax_meas += (ax - ax_meas) * min(1.0, dt_c / 0.02)
             pedal, throttle = driver.control(t, vx, ax_meas, dt_c)
@@ -309,7 +309,7 @@ def simulate(
         q = [0.0] * 4
         for i in range(4):
             s = omega[i] * re[i] - vx
-            kap = kr[i] + wlow * clow / kx[i] * s
+            kap = krel[i] + wlow * clow / kx[i] * s
             x = bb[i] * kap
             f = dd[i] * sin(c_mf * atan(x - e_mf * (x - atan(x))))
             # relaxation length from the secant slip stiffness: Kx/c_x in the linear range,
@@ -375,12 +375,12 @@ def simulate(
             omega[i] = w_new
             phi[i] += h * wm
             s_new = w_new * re[i] - vx
-            k_new = (kr[i] + h * s_new / sig[i]) / (1.0 + h * avx / sig[i])
+            k_new = (krel[i] + h * s_new / sig[i]) / (1.0 + h * avx / sig[i])
             if avx < v_stick and abs(k_new) > kpk[i]:
                 # nearly stopped while sliding: the patch sticks, holding the force it had on
                 # the elastic (rising) branch of the law, from where it can only unload
                 k_new = _elastic_slip(abs(f), bb[i], c_mf, dd[i], e_mf, kpk[i], k_new)
-            kr[i] = k_new
+            krel[i] = k_new
 
         if record:
             j = k // n_sub
