@@ -104,7 +104,12 @@ def load_dbc(path: Path, key: str) -> Database:
     try:
         db = cantools.database.load_file(str(path), strict=True)
     except FileNotFoundError as err:
-        raise DbcError(f"{key}: DBC file {path} not found") from err
+        hint = ""
+        if path == PROJECT_DBC:
+            hint = (" (the project's DBC is not installed with the package: copy"
+                    " dbc/torque_observer.dbc beside the configuration and set can.dbc and"
+                    " can.output_dbc to it)")
+        raise DbcError(f"{key}: DBC file {path} not found{hint}") from err
     except Exception as err:  # cantools raises a mix of its own, ValueError, and parse errors
         raise DbcError(f"{key}: cannot load DBC {path}: {err}") from err
     if not isinstance(db, Database):

@@ -116,3 +116,19 @@ def test_replay_of_a_log_reads_the_same_frames_as_live(tmp_path, inputs, db):
 def test_replay_missing_input_exits_1(tmp_path, capsys):
     assert main(["replay", str(tmp_path / "nope.log"), "-o", str(tmp_path / "o.log")]) == 1
     assert "not found" in capsys.readouterr().err
+
+
+def test_device_gone_while_running_exits_1_naming_the_channel(monkeypatch, capsys):
+    import errno
+
+    from torque_observer.commands import run as run_cmd
+
+    from .fakes import FakeBus, FakeClock, op_error
+
+    clock = FakeClock()
+    bus = FakeBus(clock, [(clock.s + 0.05, op_error(errno.ENODEV))])
+    monkeypatch.setattr(run_cmd, "open_bus", lambda *a, **k: bus)
+    assert main(["run", "-i", "socketcan", "-c", "vcan0"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "vcan0 is gone (ENODEV on receive)" in err[0]
+    assert bus.closed
