@@ -54,14 +54,15 @@ class SampleClock:
 
     ``t = timestamp - offset``; the offset is set on the first frame and re-anchored (counted in
     ``jumps``) when the mapped time leaves the arrival time by more than ``tolerance`` seconds
-    or would not advance. Between steps the kernel's exact spacing is kept, which the observer
-    needs (it integrates between consecutive sample times). In replay arrival == timestamp, so
-    the offset stays 0 and the log's times pass through unchanged.
+    (an NTP step of CLOCK_REALTIME). Between steps the kernel's exact spacing is kept, which the
+    observer needs (it integrates between consecutive sample times). A sample that does not
+    advance (a duplicate timestamp, a small step back) keeps its time: the observer ignores
+    samples not later than the previous one. In replay arrival == timestamp, so the offset stays
+    0 and the log's times pass through unchanged.
     """
 
-    def __init__(self, tolerance: float = 0.5, min_step: float = 1e-4) -> None:
+    def __init__(self, tolerance: float = 0.5) -> None:
         self.tolerance = tolerance
-        self.min_step = min_step
         self.offset: float | None = None
         self.last: float | None = None
         self.jumps = 0
@@ -70,14 +71,11 @@ class SampleClock:
         if self.offset is None:
             self.offset = timestamp - arrival
         t = timestamp - self.offset
-        late = self.last is not None and t <= self.last
-        if abs(t - arrival) > self.tolerance or late:
+        if abs(t - arrival) > self.tolerance:
             self.jumps += 1
-            t = arrival
-            if self.last is not None and t <= self.last:
-                t = self.last + self.min_step
+            t = arrival if self.last is None else max(arrival, self.last)
             self.offset = timestamp - t
-        self.last = t
+        self.last = t if self.last is None else max(t, self.last)
         return t
 
     def reset(self) -> None:
