@@ -323,6 +323,10 @@ class Runtime:
                 self.limited.warning("recv", now, "receive error on %s: %s", self.channel, err)
             time.sleep(min(max(timeout, 0.0), 0.01))  # never spin on a failing socket
             return None
+        except can.CanError as err:  # other interfaces' errors: log, keep going
+            self.limited.warning("recv", now, "receive error on %s: %s", self.channel, err)
+            time.sleep(min(max(timeout, 0.0), 0.01))
+            return None
 
     def _send(self, frame: can.Message, now: float) -> None:
         try:

@@ -143,7 +143,7 @@ def test_other_receive_errors_and_error_frames_never_stop_the_loop(cfg, inputs):
     clock = FakeClock()
     t0 = clock.s
     script = traffic(inputs, t0, 1.0)
-    script += [(t0 + 0.3, op_error(errno.EIO)),
+    script += [(t0 + 0.3, op_error(errno.EIO)), (t0 + 0.35, can.CanError("vendor driver hiccup")),
                (t0 + 0.4, can.Message(is_error_frame=True, arbitration_id=0x20000040, dlc=8))]
     rt, _, ticks = make(cfg, clock, script)
     assert rt.run(duration=1.0) == 0
