@@ -58,8 +58,11 @@ class TyreParams:
     #: shorter as the tyre saturates (secant stiffness).
     carcass_stiffness: float = 300_000.0
     min_relaxation: float = 0.005  #: floor of the relaxation length [m]
-    #: Low-speed slip damping [N s/m] faded in below ``low_speed`` (Pacejka s.8.6 k_Vlow): damps
-    #: the tyre-spring modes that the relaxation equation leaves undamped near standstill.
+    #: Carcass longitudinal damping [N s/m] on the deflection rate: damps the wheel/tyre
+    #: torsional mode (~24 Hz) to a damping ratio of ~0.3 without biasing steady forces.
+    carcass_damping: float = 1200.0
+    #: Low-speed damping [N s/m] on the deflection rate, faded in below ``low_speed`` (Pacejka
+    #: s.8.6 k_Vlow): damps the tyre-spring modes the relaxation leaves undamped near standstill.
     low_speed_damping: float = 13_000.0
     low_speed: float = 3.0  #: [m/s]
     rolling_resistance: float = 0.012  #: f_r [-]

@@ -139,8 +139,8 @@ class Scenario:
 #: field name -> (lower bound kind, value) for the numeric parameters; default: > 0
 _GE0 = {
     "pitch_error", "noise", "jitter", "drop_rate", "latency", "rolling_resistance",
-    "low_speed_damping", "min_speed", "pedal_preload", "engage_time", "release_time", "efficiency",
-    "engine_inertia", "tcs_slip",
+    "low_speed_damping", "carcass_damping", "min_speed", "pedal_preload", "engage_time",
+    "release_time", "efficiency", "engine_inertia", "tcs_slip",
 }
 
 

@@ -147,7 +147,7 @@ def simulate(
     aero = 0.5 * ch.air_density * ch.cda
     r0, rfac = ty.free_radius, ty.rolling_radius_factor
     cx, smin = ty.carcass_stiffness, ty.min_relaxation
-    clow, vlow = ty.low_speed_damping, ty.low_speed
+    clow, vlow, cd = ty.low_speed_damping, ty.low_speed, ty.carcass_damping
     fr, om0 = ty.rolling_resistance, ty.rolling_omega0
     kb = (br.front_gain, br.front_gain, br.rear_gain, br.rear_gain)
     alpha_b = 1.0 - math.exp(-dt_c / br.lag)
@@ -309,7 +309,9 @@ def simulate(
         q = [0.0] * 4
         for i in range(4):
             s = omega[i] * re[i] - vx
-            kap = krel[i] + wlow * clow / kx[i] * s
+            # carcass damping (all speeds) and low-speed damping act on the deflection rate
+            # sigma dk'/dt = s - |vx| k': no bias in steady state
+            kap = krel[i] + (cd + wlow * clow) / kx[i] * (s - avx * krel[i])
             x = bb[i] * kap
             f = dd[i] * sin(c_mf * atan(x - e_mf * (x - atan(x))))
             # relaxation length from the secant slip stiffness: Kx/c_x in the linear range,
