@@ -202,7 +202,8 @@ def run(args: argparse.Namespace) -> int:
              else "an in-process virtual CAN bus")
     print(f"{len(traffic.messages)} frames over {traffic.duration:g} s on {where}, at "
           f"{args.speed:g}x; estimate/truth:", file=out, flush=True)
-    print("  t/s   speed m/s     torque FL/N m  FR            RL            RR", file=out)
+    print(f"{'t/s':>5} {'speed m/s':^13} " + " ".join(f"{f'T_{w} N m':^13}" for w in WHEELS),
+          file=out)
     next_line = [0.0]
 
     def show(ts: float, p: Published) -> None:
