@@ -132,3 +132,33 @@ def test_device_gone_while_running_exits_1_naming_the_channel(monkeypatch, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "vcan0 is gone (ENODEV on receive)" in err[0]
     assert bus.closed
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".blf", ".csv"])
+def test_replay_reads_other_log_formats(tmp_path, inputs, db, suffix, capsys):
+    from torque_observer.codec import decode_estimates
+
+    src = tmp_path / f"in{suffix}"
+    _write_log(src, inputs)
+    out = tmp_path / "out.log"
+    assert main(["replay", str(src), "-o", str(out)]) == 0
+    rows = decode_estimates(db, list(can.LogReader(str(out))))
+    assert len(rows) >= 200 and all(r["valid"] for r in rows[3:])
+
+
+def test_listen_only_sends_nothing(cfg, inputs):
+    import dataclasses
+
+    from torque_observer.codec import resolve
+    from torque_observer.runtime import Core, Runtime
+
+    from .fakes import FakeBus, FakeClock
+
+    clock = FakeClock()
+    script = [(clock.s + f.timestamp, f) for f in braking_frames(inputs, duration=0.5)]
+    bus = FakeBus(clock, script)
+    quiet = dataclasses.replace(cfg, can=dataclasses.replace(cfg.can, send=False))
+    rt = Runtime(Core(quiet, resolve(quiet)), bus, clock=clock, send=quiet.can.send)
+    rt.run(duration=0.5)
+    assert bus.sent == [] and rt.core.samples == 50 and rt.core.last is not None
+    assert rt.core.last.valid
