@@ -52,6 +52,10 @@ class DecelerationDriver:
     hold_pedal: float = 120.0  #: [N] minimum pedal once stopped
     preload: float = 0.0  #: pedal force before the brakes build pressure [N]
     hold_rate: float = 200.0  #: [N/s] pedal rise to ``hold_pedal`` once stopped
+    #: the driver's idea of the car's own deceleration, ``resist0 + resist2 vx^2`` [m/s^2]
+    #: (rolling resistance and drag), taken off the feed-forward
+    resist0: float = 0.0
+    resist2: float = 0.0
     _integral: float = field(default=0.0, init=False)
     _stopped: bool = field(default=False, init=False)
     _pedal: float = field(default=0.0, init=False)
@@ -68,8 +72,10 @@ class DecelerationDriver:
         ramp = min(1.0, (t - self.start) / self.ramp) if self.ramp > 0 else 1.0
         target = self.target * ramp
         error = target + ax  # > 0: not braking hard enough
-        self._integral += error * dt
-        pedal = (self.preload + self.feedforward * target + self.kp * error
+        if t - self.start > self.ramp + 0.15:  # no wind-up while the pressure builds
+            self._integral += error * dt
+        brake_decel = max(0.0, target - self.resist0 - self.resist2 * vx * vx)
+        pedal = (self.preload + self.feedforward * brake_decel + self.kp * error
                  + self.ki * self._integral)
         self._pedal = max(0.0, pedal)
         return self._pedal, 0.0

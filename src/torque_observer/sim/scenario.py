@@ -128,6 +128,8 @@ class Scenario:
             return DecelerationDriver(
                 target=d.target, start=d.start, ramp=d.ramp, feedforward=ff, kp=d.kp, ki=d.ki,
                 hold_pedal=d.hold_pedal, preload=br.pedal_preload,
+                resist0=v.tyre.rolling_resistance * 9.81,
+                resist2=0.5 * v.chassis.air_density * v.chassis.cda / v.chassis.mass,
             )
         if d.type == "throttle":
             return ThrottleDriver(throttle=d.throttle, start=d.start)
