@@ -10,14 +10,15 @@ For every (scenario, noise, rate) the scenario's traffic is generated once (the 
 load frames at ``rate`` Hz, the sensors' additive wheel-speed noise overridden) and replayed through
 the daemon's code with every theta (``observer.rate_hz`` = the bus rate). Noise levels: ``ideal``
 (sensor models, jitter and drops off: only the DBC's quantisation), then the scenario's own toothed
-wheel (48 teeth, pitch error, 5 ms window) plus additive Gaussian noise of 0, 0.05, 0.1 and
-0.2 rad/s. The metrics are those of :mod:`torque_observer.evaluate`: the worst wheel's
-established torque MAE (% of its peak), the same over all valid samples (torque steps included:
+wheel (48 teeth, pitch error, 5 ms window) plus additive Gaussian noise of 0, 0.05 and 0.2 rad/s.
+The metrics are those of :mod:`torque_observer.evaluate`: the worst wheel's established
+torque MAE (% of its peak), the same over all valid samples (torque steps included:
 this is where a low theta is slow), and the speed error.
 
 Writes ``sweep.png`` (torque error vs theta, one line per noise level, one panel per bus rate;
 top row established, bottom row including transients), ``sweep.md`` (tables and the recommended
-theta) and ``sweep.json``. Runs on 2 worker processes (``--jobs``); about 3 minutes here.
+theta) and ``sweep.json``. Runs on 2 worker processes (``--jobs``): 192 runs, about 6 minutes
+on this 2-core machine while other work shares it.
 """
 
 from __future__ import annotations
@@ -43,9 +44,9 @@ from torque_observer.evaluate import (
     scenario_overrides,
 )
 
-THETAS = (50.0, 100.0, 200.0, 400.0, 700.0, 1000.0, 2000.0)
+THETAS = (50.0, 100.0, 200.0, 400.0, 700.0, 2000.0)
 RATES = (50.0, 100.0, 200.0, 1000.0)
-NOISES: tuple[str | float, ...] = ("ideal", 0.0, 0.05, 0.1, 0.2)
+NOISES: tuple[str | float, ...] = ("ideal", 0.0, 0.05, 0.2)
 SCENARIOS = ("nominal-braking", "brake-release")
 IDEAL = {"sensors": {"wheel_speed": {"enabled": False}, "load": {"enabled": False},
                      "frames": {"enabled": False}}}

@@ -15,7 +15,8 @@ a test-rig run with torque hubs and an optical speed sensor). For each wheel-spe
 
 :func:`fit` then fits the odd simplified Burckhardt law (eq. 6) per axle, ``c1, c2, c3`` front and
 rear, and optionally the effective free radius ``R0`` (which shifts ``Rr`` and ``Rl``; ``kz`` is
-kept, as it would move the lever arm ``Rl`` five times more than ``Rr``), with
+kept, as it would move the lever arm ``Rl`` five times more than ``Rr``) and/or the rolling-radius
+factor ``f`` of eq. 4 (which moves ``Rr`` only, in proportion to the load), with
 ``scipy.optimize.least_squares`` (soft-L1 loss) on the mu residual. Samples below ``min_speed``
 (slip ill-conditioned), degraded wheel speeds (0 = below the sensor's range) and torque transients
 (where the tyre's relaxation makes force lag slip: the evaluation's definition) are left out.
@@ -158,6 +159,8 @@ class Fit:
     fit_radius: bool
     prior_rms: float  #: the same residual with the configuration's own law (uncalibrated)
     prior_r2: float
+    rolling_radius_factor: float = ROLLING_RADIUS_FACTOR  #: [-] of eq. 4
+    fit_factor: bool = False
     # for plots
     slip: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4)))
     mu: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4)))
@@ -169,24 +172,32 @@ class Fit:
         lines.append(f"# fit: RMS mu residual {self.rms:.4f} (uncalibrated {self.prior_rms:.4f}), "
                      f"R^2 {self.r2:.4f} (uncalibrated {self.prior_r2:.4f}), "
                      f"{self.n_used} wheel samples")
+        if self.fit_radius or self.fit_factor:
+            lines.append("vehicle:")
         if self.fit_radius:
-            lines += ["vehicle:",
-                      f"  free_radius: {self.free_radius:.5f}  # m, effective R0"]
+            lines.append(f"  free_radius: {self.free_radius:.5f}  # m, effective R0")
+        if self.fit_factor:
+            lines.append(f"  rolling_radius_factor: {self.rolling_radius_factor:.4f}"
+                         "  # Rr = R0 - factor Fz/kz (eq. 4)")
         lines.append("tire:")
         for name, law in (("front", self.front), ("rear", self.rear)):
             lines.append(f"  {name}: {{c1: {law.c1:.5f}, c2: {law.c2:.4f}, c3: {law.c3:.5f}}}")
         return "\n".join(lines) + "\n"
 
 
+def _rr_factor(cfg: Config) -> float:
+    return float(getattr(cfg.vehicle, "rolling_radius_factor", ROLLING_RADIUS_FACTOR))
+
+
 def _slip_mu(
-    s: Samples, domega: np.ndarray, cfg: Config, r0: float, kz: float
+    s: Samples, domega: np.ndarray, cfg: Config, r0: float, kz: float, factor: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(slip, measured mu) per sample and wheel for a given effective R0 [m] and kz [N/m]."""
+    """(slip, measured mu) per sample and wheel for an effective R0 [m], kz [N/m], eq. 4 factor."""
     v = cfg.vehicle
     iw = np.asarray(v.wheel_inertia, dtype=float)
     fz = np.maximum(s.load, 1.0)
     rl = r0 - fz / kz
-    rr = r0 - ROLLING_RADIUS_FACTOR * fz / kz
+    rr = r0 - factor * fz / kz
     m_rr = v.rolling_resistance * fz * rl * np.tanh(s.omega / 1.0)
     fx = (s.torque - iw * domega - m_rr) / rl
     den = np.maximum(np.abs(s.vx), cfg.observer.v_floor)[:, None]
@@ -218,7 +229,8 @@ def _r2(res: np.ndarray, y: np.ndarray) -> float:
 
 
 def fit(
-    s: Samples, cfg: Config, *, fit_radius: bool = False, min_speed: float = 5.0,
+    s: Samples, cfg: Config, *, fit_radius: bool = False, fit_factor: bool = False,
+    min_speed: float = 5.0,
     max_slip: float = 0.5, prior_weight: float = 0.3,
 ) -> Fit:
     """Fit ``c1, c2, c3`` per axle (and optionally ``R0``, ``kz``) to the run ``s``.
@@ -232,8 +244,8 @@ def fit(
 
     domega = wheel_acceleration(s.t, s.omega)
     base = usable(s, min_speed)
-    r0_0, kz_0 = cfg.vehicle.free_radius, cfg.vehicle.vertical_stiffness
-    g0, mu0 = _slip_mu(s, domega, cfg, r0_0, kz_0)
+    r0_0, kz_0, fa_0 = cfg.vehicle.free_radius, cfg.vehicle.vertical_stiffness, _rr_factor(cfg)
+    g0, mu0 = _slip_mu(s, domega, cfg, r0_0, kz_0, fa_0)
     base &= np.abs(g0) <= max_slip
     if base.sum() < 20:
         raise CalibrationError(f"only {int(base.sum())} usable wheel samples (need 20): the run "
@@ -246,18 +258,28 @@ def fit(
         x0 += [1.0]  # relative R0 (kz kept: it would also move the lever arm Rl)
         lo += [0.97]
         hi += [1.03]
+    if fit_factor:
+        x0 += [fa_0]  # the rolling radius' share of the deflection (eq. 4)
+        lo += [0.0]
+        hi += [1.0]
     axle_idx = np.array(AXLE_OF)
 
-    def unpack(x: Sequence[float] | np.ndarray) -> tuple[Burckhardt, Burckhardt, float, float]:
+    def unpack(
+        x: Sequence[float] | np.ndarray,
+    ) -> tuple[Burckhardt, Burckhardt, float, float, float]:
         f = Burckhardt(x[0], x[1], x[2])
         r = Burckhardt(x[3], x[4], x[5])
+        k = 6
+        r0, fa = r0_0, fa_0
         if fit_radius:
-            return f, r, r0_0 * x[6], kz_0
-        return f, r, r0_0, kz_0
+            r0, k = r0_0 * x[k], k + 1
+        if fit_factor:
+            fa = float(x[k])
+        return f, r, r0, kz_0, fa
 
     def residuals(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
-        f, r, r0, kz = unpack(x)
-        g, mu = _slip_mu(s, domega, cfg, r0, kz) if fit_radius else (g0, mu0)
+        f, r, r0, kz, fa = unpack(x)
+        g, mu = _slip_mu(s, domega, cfg, r0, kz, fa) if fit_radius or fit_factor else (g0, mu0)
         out = []
         for i in range(4):
             law = f if axle_idx[i] == 0 else r
@@ -275,8 +297,8 @@ def fit(
     x0a = np.clip(np.array(x0, dtype=float), lo, hi)
     sol = least_squares(residuals, x0a, bounds=(lo, hi), loss="soft_l1", f_scale=0.02,
                         args=(base,), x_scale="jac")
-    f, r, r0, kz = unpack(sol.x)
-    g, mu = _slip_mu(s, domega, cfg, r0, kz)
+    f, r, r0, kz, fa = unpack(sol.x)
+    g, mu = _slip_mu(s, domega, cfg, r0, kz, fa)
     res_all = residuals(sol.x, base)[: int(base.sum())]
     mu_used = np.concatenate([mu[base[:, i], i] for i in range(4)])
     prior = np.concatenate([
@@ -294,7 +316,8 @@ def fit(
         front=f, rear=r, free_radius=r0, vertical_stiffness=kz,
         rms=float(np.sqrt(np.mean(res_all**2))), r2=_r2(res_all, mu_used),
         rms_axle=(rms_axle[0], rms_axle[1]), r2_axle=(r2_axle[0], r2_axle[1]),
-        n_used=int(base.sum()), fit_radius=fit_radius,
+        n_used=int(base.sum()), fit_radius=fit_radius, rolling_radius_factor=fa,
+        fit_factor=fit_factor,
         prior_rms=float(np.sqrt(np.mean(prior**2))), prior_r2=_r2(prior, mu0_used),
         slip=g, mu=mu, used=base,
     )
@@ -309,10 +332,12 @@ def apply_fit(tree: Mapping[str, Any], result: Fit) -> dict[str, Any]:
         "front": {"c1": result.front.c1, "c2": result.front.c2, "c3": result.front.c3},
         "rear": {"c1": result.rear.c1, "c2": result.rear.c2, "c3": result.rear.c3},
     }
+    veh = dict(data.get("vehicle") or {})
     if result.fit_radius:
-        veh = dict(data.get("vehicle") or {})
         veh["free_radius"] = result.free_radius
-        data["vehicle"] = veh
+    if result.fit_factor:
+        veh["rolling_radius_factor"] = result.rolling_radius_factor
+    data["vehicle"] = veh
     return data
 
 

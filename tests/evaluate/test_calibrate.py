@@ -20,10 +20,8 @@ def _cfg(tire):
     return parse_config(tree, src)
 
 
-@pytest.fixture(scope="module")
-def twin_run():
+def _twin(cfg):
     """Brake ramps up to high slip, then traction on the front axle: slips of both signs."""
-    cfg = _cfg({"front": TRUE_FRONT, "rear": TRUE_REAR})
 
     def brake(t):
         b = ramp(t, 0.5, 3.0, 0.0, 1.0) if t < 3.0 else 0.0
@@ -38,6 +36,11 @@ def twin_run():
 
     run = simulate(cfg, 30.0, 5.0, drive, brake, load, 100.0)
     return cfg, Samples(t=run.t, omega=run.omega, load=run.load, torque=run.torque, vx=run.vx)
+
+
+@pytest.fixture(scope="module")
+def twin_run():
+    return _twin(_cfg({"front": TRUE_FRONT, "rear": TRUE_REAR}))
 
 
 def test_fit_recovers_known_parameters(twin_run):
@@ -59,6 +62,18 @@ def test_fit_recovers_radius(twin_run):
     tree["vehicle"]["free_radius"] = 0.31 * 1.004  # the configured radius is 0.4 % off
     res = fit(s, parse_config(tree, src), fit_radius=True, prior_weight=0.0, min_speed=3.0)
     assert res.free_radius == pytest.approx(0.31, abs=2e-4)
+
+
+@pytest.mark.slow
+def test_fit_recovers_rolling_radius_factor():
+    tree, src = config_tree(DEFAULT_CONFIG)
+    tree["tire"] = {"front": TRUE_FRONT, "rear": TRUE_REAR}
+    tree["vehicle"]["rolling_radius_factor"] = 1.0 / 3.0  # the truth; the configuration says 0.28
+    _, s = _twin(parse_config(tree, src))
+    res = fit(s, _cfg({"front": TRUE_FRONT, "rear": TRUE_REAR}), fit_factor=True,
+              prior_weight=0.0, min_speed=3.0)
+    assert res.rolling_radius_factor == pytest.approx(1.0 / 3.0, abs=0.01)
+    assert "rolling_radius_factor: 0.33" in res.snippet()
 
 
 def test_open_loop_reproduces_the_twin(twin_run):

@@ -27,6 +27,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--radius", action="store_true",
                    help="also fit the effective free radius vehicle.free_radius "
                         "(Rr = R0 - 0.28 Fz/kz, Rl = R0 - Fz/kz)")
+    p.add_argument("--radius-factor", action="store_true",
+                   help="also fit vehicle.rolling_radius_factor (Rr = R0 - factor Fz/kz, eq. 4)")
     p.add_argument("--min-speed", type=float, default=5.0, metavar="M_S",
                    help="use samples above this reference speed [m/s] (default 5)")
     p.add_argument("--prior-weight", type=float, default=0.3,
@@ -58,10 +60,13 @@ def run(args: argparse.Namespace) -> int:
     t, omega, load = read_log_inputs(cfg, args.log)
     truth = read_truth_csv(args.truth)
     s = samples_from(t, omega, load, truth)
-    res = fit(s, cfg, fit_radius=args.radius, min_speed=args.min_speed,
+    res = fit(s, cfg, fit_radius=args.radius, fit_factor=args.radius_factor,
+              min_speed=args.min_speed,
               prior_weight=args.prior_weight)
     comment = (f"torque-observer calibrate {args.log} --truth {args.truth}"
-               f"{' --radius' if args.radius else ''} (config {args.config or DEFAULT_CONFIG})")
+               f"{' --radius' if args.radius else ''}"
+               f"{' --radius-factor' if args.radius_factor else ''}"
+               f" (config {args.config or DEFAULT_CONFIG})")
     snippet = res.snippet(comment)
     print(f"fit on {res.n_used} wheel samples: RMS mu residual {res.rms:.4f} "
           f"(front {res.rms_axle[0]:.4f}, rear {res.rms_axle[1]:.4f}), R^2 {res.r2:.4f} "
