@@ -77,7 +77,7 @@ class CanConfig:
     channel: str = "vcan0"
     dbc: str | None = None  #: input DBC; relative paths are relative to the config file
     output_dbc: str | None = None  #: DBC of the estimate frames (the project's by default)
-    receive_filters: bool | None = None  #: kernel ID filters; None (auto) = on for socketcan
+    receive_filters: bool | str = "auto"  #: kernel ID filters: True, False, "auto" (= socketcan)
     send: bool = True  #: false = listen only (estimates computed, nothing transmitted)
     inputs: CanInputs = field(default_factory=CanInputs)
 
@@ -135,12 +135,12 @@ def _read_input(
     return cfg
 
 
-def _read_filters(r: Reader) -> bool | None:
+def _read_filters(r: Reader) -> bool | str:
     value = r.raw("receive_filters", "auto")
     if value == "auto" or isinstance(value, bool):
-        return None if value == "auto" else bool(value)
+        return value
     r.error("receive_filters", f"must be auto, true or false, got {value!r}")
-    return None
+    return "auto"
 
 
 def read_can(r: Reader) -> CanConfig:

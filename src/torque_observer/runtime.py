@@ -258,9 +258,16 @@ class Core:
                 f"tx drops {s.tx_drops}, overruns {overruns}, resets {s.resets}")
 
 
-def open_bus(interface: str, channel: str, mapping: Mapping, filters: bool | None) -> can.BusABC:
-    """A python-can bus with interface and channel given explicitly (no can.rc, no env)."""
-    use_filters = (interface == "socketcan") if filters is None else filters
+def open_bus(
+    interface: str, channel: str, mapping: Mapping, filters: bool | str = "auto"
+) -> can.BusABC:
+    """A python-can bus with interface and channel given explicitly (no can.rc, no env).
+
+    ``filters``: install kernel receive filters for the input IDs; ``"auto"`` = on socketcan
+    (elsewhere python-can would filter in Python, where ``recv(0)`` returns None on a filtered
+    frame and would end the drain early).
+    """
+    use_filters = (interface == "socketcan") if filters == "auto" else bool(filters)
     kwargs: dict[str, Any] = {"interface": interface, "channel": channel}
     if use_filters:
         kwargs["can_filters"] = mapping.can_filters()
