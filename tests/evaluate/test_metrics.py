@@ -104,6 +104,7 @@ def test_metrics_recover_known_errors():
     assert not em[run.t < START_SKIP].any()
     assert not em[(run.t > 0.98) & (run.t < 1.2)].any()  # the step window is excluded
     assert m.phantom_max == pytest.approx(7.0 + 2.0, abs=1e-6)  # RR: phantom + its bias
+    assert m.phantom_est_max == pytest.approx(7.0 + 2.0, abs=1e-6)
     assert m.converge == pytest.approx(0.0, abs=0.011)
     assert "synthetic" in summary_table([m]) and "| FL |" in wheel_table([m])
 
