@@ -162,3 +162,38 @@ def test_listen_only_sends_nothing(cfg, inputs):
     rt.run(duration=0.5)
     assert bus.sent == [] and rt.core.samples == 50 and rt.core.last is not None
     assert rt.core.last.valid
+
+
+@pytest.mark.slow
+def test_run_notifies_systemd_ready_watchdog_status_stopping():
+    import socket
+
+    name = f"to-test-run-notify-{os.getpid()}"
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    sock.bind("\0" + name)
+    sock.settimeout(30)
+    env = dict(os.environ, NOTIFY_SOCKET="@" + name, WATCHDOG_USEC="200000")
+    env.pop("WATCHDOG_PID", None)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "torque_observer.cli", "run", "-i", "virtual", "-c", "x"],
+        env=env, stderr=subprocess.DEVNULL,
+    )
+    got: list[str] = []
+    try:
+        got.append(sock.recv(4096).decode())  # waits for the daemon's start-up
+        sock.settimeout(2)
+        t_end = time.monotonic() + 1.2
+        while time.monotonic() < t_end:
+            got.append(sock.recv(4096).decode())
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=10) == 0
+        got.append(sock.recv(4096).decode())
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        sock.close()
+    assert got[0].startswith("READY=1\nSTATUS=100 Hz, starting")
+    assert got.count("WATCHDOG=1") >= 8  # every 100 ms for 1.2 s
+    assert any(g.startswith("STATUS=") for g in got[1:])
+    assert got[-1] == "STOPPING=1"
