@@ -99,6 +99,20 @@ def run_replay(
     return res
 
 
+def _frame_count_hint(src: Path, reader: Any) -> int | None:
+    """Roughly how many frames ``src`` holds, for the progress bar (None = unknown)."""
+    count = getattr(reader, "object_count", None)  # BLF header
+    if isinstance(count, int) and count > 0:
+        return count
+    if src.suffix.lower() in (".log", ".asc", ".csv", ".trc"):
+        n = 0
+        with open(src, "rb") as f:  # one line per frame, give or take a header
+            for block in iter(lambda: f.read(1 << 20), b""):
+                n += block.count(b"\n")
+        return n or None
+    return None
+
+
 def replay_file(
     cfg: Config, src: str | Path, out: str | Path, csv_path: str | Path | None = None,
     *, show_progress: bool | None = None,
@@ -130,7 +144,8 @@ def replay_file(
         if show_progress:
             from tqdm import tqdm
 
-            progress = tqdm(unit=" frames", unit_scale=True, desc=src.name, file=sys.stderr)
+            progress = tqdm(total=_frame_count_hint(src, reader), unit=" frames",
+                            unit_scale=True, desc=src.name, file=sys.stderr)
         try:
             with reader:
                 res = run_replay(cfg, reader, writer.on_message_received, on_tick=on_tick,

@@ -197,3 +197,13 @@ def test_run_notifies_systemd_ready_watchdog_status_stopping():
     assert got.count("WATCHDOG=1") >= 8  # every 100 ms for 1.2 s
     assert any(g.startswith("STATUS=") for g in got[1:])
     assert got[-1] == "STOPPING=1"
+
+
+def test_replay_progress_bar_knows_the_total(tmp_path, inputs, cfg, capsys):
+    from torque_observer.replay import replay_file
+
+    src = tmp_path / "in.blf"
+    _write_log(src, inputs)
+    res = replay_file(cfg, src, tmp_path / "out.log", show_progress=True)
+    err = capsys.readouterr().err
+    assert res.frames_in == 500 and "500/500" in err
