@@ -397,8 +397,8 @@ class Runtime:
                 continue
             self._drain(now / 1e9)
             t = clock() / 1e9
-            frames = core.tick(t)
             core.stats.overruns = self.overruns
+            frames = core.tick(t)
             if self.send_enabled:
                 for frame in frames:
                     self._send(frame, t)
@@ -416,7 +416,7 @@ class Runtime:
                 line = core.status_line(t, self.overruns)
                 self.notifier.status(line)
                 log.debug("%s", line)
-                next_status += int(STATUS_INTERVAL * 1e9)
+                next_status = after + int(STATUS_INTERVAL * 1e9)
             due += period
             if after >= due:  # missed one or more deadlines: count them, keep the phase
                 missed = (after - due) // period + 1

@@ -52,7 +52,7 @@ def test_ticks_fall_on_absolute_deadlines_and_estimates_go_out(cfg, inputs):
     assert ids.count(0x200) == 200 and ids.count(0x202) == 100 and ids.count(0x203) == 20
 
 
-def test_slow_ticks_count_overruns_and_keep_the_phase(cfg, inputs):
+def test_slow_ticks_count_overruns_and_keep_the_phase(cfg, db, inputs):
     clock = FakeClock()
     t0 = clock.s
     slow = {20, 50}
@@ -61,9 +61,12 @@ def test_slow_ticks_count_overruns_and_keep_the_phase(cfg, inputs):
         if core.ticks in slow:
             clock.ns += 35_000_000  # this tick took 35 ms
 
-    rt, _, ticks = make(cfg, clock, traffic(inputs, t0, 1.0), on_tick=stall)
+    rt, bus, ticks = make(cfg, clock, traffic(inputs, t0, 1.0), on_tick=stall)
     rt.run(duration=1.0)
     assert rt.overruns == 6  # each stall misses three 10 ms deadlines
+    status = [db.decode_message(0x203, bytes(m.data)) for _, m in bus.sent
+              if m.arbitration_id == 0x203]
+    assert status[-2]["OverrunCount"] == 6
     times = [t - t0 for t, _, _ in ticks]
     assert all(abs(t / 0.01 - round(t / 0.01)) < 1e-4 for t in times)  # still on the grid
     assert len(times) == 100 - 6
