@@ -1,6 +1,7 @@
 """Print the simulator's measured figures (the ones quoted in docs/simulator.md).
 
-    python -m torque_observer.sim.figures
+    python -m torque_observer.sim.figures              # the simulator's own figures
+    python -m torque_observer.sim.figures --mismatch   # the observer against it (uses evaluate)
 
 Generation time per scenario, and the physics checks of ``tests/sim`` as numbers: the driver's
 deceleration, the load transfer against ``m a h / L``, the energy balance over the stop, the
@@ -97,5 +98,37 @@ def main() -> None:
               f"({mm / mb - 1:+.1%}, {sm / sb - 1:+.1%}) | {k:.2f} |")
 
 
+def mismatch() -> None:
+    """nominal-braking through the daemon's replay path with the default configuration, with the
+    simulator's two main departures from the observer's model switched off one at a time."""
+    from ..config import DEFAULT_CONFIG, load_config
+    from ..evaluate import compute_metrics, run_scenario
+
+    cfg = load_config(DEFAULT_CONFIG)
+    ideal = {"sensors": {"wheel_speed": {"enabled": False}, "load": {"enabled": False},
+                         "frames": {"enabled": False}}}
+    no_load = {"magic_formula": {"p_d2": 0.0, "p_k2": 0.0, "p_k3": 0.0}}
+    radius = {"tyre": {"rolling_radius_factor": 0.28}}
+    cases = (("ideal sensors", (ideal,)),
+             ("ideal sensors, MF load sensitivity off", (ideal, no_load)),
+             ("ideal sensors, rolling-radius factor 0.28", (ideal, radius)),
+             ("ideal sensors, both", (ideal, no_load, radius)),
+             ("scenario sensors", ()),
+             ("scenario sensors, both", (no_load, radius)))
+    print("| nominal-braking, default config | worst torque MAE, % of peak | FL / FR / RL / RR |"
+          " speed max error [m/s] |")
+    print("|---|---|---|---|")
+    for label, parts in cases:
+        over: dict[str, dict[str, object]] = {}
+        for part in parts:
+            for key, value in part.items():
+                over.setdefault(key, {}).update(value)
+        m = compute_metrics(run_scenario("nominal-braking", cfg, overrides=over))
+        wheels = " / ".join(f"{w.torque_pct:.2f}" for w in m.wheels)
+        print(f"| {label} | {m.worst_torque_pct:.2f} | {wheels} | {m.speed_max:.3f} |")
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    mismatch() if "--mismatch" in sys.argv[1:] else main()
