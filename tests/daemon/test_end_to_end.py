@@ -131,7 +131,7 @@ def test_replay_of_the_injectors_log_file_same_figures_byte_identical(tmp_path, 
 
 
 @pytest.mark.xfail(reason="observer/simulator pair: default Burckhardt dry-asphalt law vs the "
-                   "simulator's Magic Formula tyres biases torques by ~8 % (front) and ~16 % "
+                   "simulator's Magic Formula tyres biases torques by 8-9 % (front) and 16-18 % "
                    "(rear) of peak, in the ideal path too; see docs/daemon.md", strict=False)
 def test_issue_target_torque_within_1_percent_of_peak(live):
     _, e = live
