@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: venv demo test test-host test-vm lint
+.PHONY: venv demo test test-host test-vm test-systemd lint
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -16,11 +16,18 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/torque-observer demo
 
-test: test-host test-vm
+test: test-host test-vm test-systemd
 
 # the real-SocketCAN tests, in a QEMU guest with vcan0 (tools/vcan-vm, docs/vm.md); one boot
 test-vm: $(STAMP)
 	tools/vcan-vm --venv $(VENV) --timeout 600 --pytest -v -m vcan tests/vcan
+
+# the service under systemd as PID 1 in the guest, deployed by docs/deploy.md's own steps
+# (step 1, the wheels, runs here: the guest has no network); one boot
+test-systemd: $(STAMP)
+	$(PY) tests/systemd/deploydoc.py deploy-build | sh -eu
+	tools/vcan-vm --systemd --venv $(VENV) --results out/vcan-vm-systemd --timeout 900 \
+		--pytest -v -m systemd tests/systemd
 
 test-host: $(STAMP)
 	$(PY) -m pytest -m "not vcan and not systemd"
