@@ -104,3 +104,23 @@ def test_magic_formula_overrides_the_surface_preset() -> None:
         load_scenario("nominal-braking", {"magic_formula": {"e": 1.5, "b": -1, "x": 1}})
     paths = {p for p, _ in exc.value.errors}  # type: ignore[attr-defined]
     assert {"magic_formula.e", "magic_formula.b", "magic_formula.x"} <= paths
+
+
+def test_vehicle_overrides_of_every_section() -> None:
+    sc = load_scenario("nominal-braking", {
+        "chassis": {"mass": 1500.0}, "tyre": {"wheel_inertia": [1.1, 1.1, 1.0, 1.0]},
+        "brakes": {"lag": 0.06},
+        "powertrain": {"drivetrain": "rwd", "gears": [3.5, 2.1, 1.4, 1.0, 0.8],
+                       "torque_curve": [[1000, 100], [6000, 200], [7000, 0]]}})
+    v = sc.vehicle
+    assert v.chassis.mass == 1500.0
+    assert v.tyre.wheel_inertia == (1.1, 1.1, 1.0, 1.0)
+    assert v.brakes.lag == 0.06
+    assert v.powertrain.drivetrain == "rwd"
+    assert v.powertrain.gears == (3.5, 2.1, 1.4, 1.0, 0.8)
+    assert v.powertrain.torque_curve[1] == (6000.0, 200.0)
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario("nominal-braking", {"powertrain": {"gears": [], "torque_curve": [[1, 2]],
+                                                         "drivetrain": "4x4"}})
+    paths = {p for p, _ in exc.value.errors}  # type: ignore[attr-defined]
+    assert {"powertrain.gears", "powertrain.torque_curve", "powertrain.drivetrain"} <= paths

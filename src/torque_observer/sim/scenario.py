@@ -297,8 +297,16 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
     pt_r = root.sub("powertrain")
     ptd = PowertrainParams()
     drivetrain = pt_r.choice("drivetrain", ("fwd", "rwd", "awd"), ptd.drivetrain) or ptd.drivetrain
-    powertrain = replace(_read_fields(pt_r, ptd, skip=("drivetrain", "efficiency")),
-                         drivetrain=drivetrain)
+    powertrain = replace(
+        _read_fields(pt_r, ptd, skip=("drivetrain", "efficiency", "gears", "torque_curve")),
+        drivetrain=drivetrain,
+    )
+    if pt_r.has("torque_curve"):
+        curve = _read_points(pt_r, "torque_curve", 0.0, 5000.0)  # (rpm, N m)
+        if len(curve) < 2:
+            pt_r.error("torque_curve", "needs at least two [rpm, N m] points")
+        else:
+            powertrain = replace(powertrain, torque_curve=curve)
     if pt_r.has("efficiency"):
         powertrain = replace(powertrain, efficiency=pt_r.number("efficiency", gt=0, le=1))
     if pt_r.has("gears"):
