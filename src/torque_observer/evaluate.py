@@ -32,7 +32,8 @@ Definitions (docs/results.md repeats them):
 * phantom torque: on the wheels the *truth* powertrain does not drive (rear for a front-driven
   car), over the valid samples with the truth brake released, the largest and the mean of
   ``max(0, |estimate| - |truth|)`` (the truth there is ~0); and the largest over the established
-  such samples only (gear shifts and the launch transient out).
+  such samples only (gear shifts out), and over the second half of the valid samples (the
+  seed reports its fwd phantom "after 5th gear").
 * time to converge starts at the first estimate: where a run starts coasting (torque ~0) and the
   observer initialises with zero torque, it is 0 by construction.
 """
@@ -391,6 +392,7 @@ class Metrics:
     phantom_max: float  #: [N m] over valid samples; NaN when every wheel is driven or never free
     phantom_mean: float  #: [N m]
     phantom_est_max: float  #: [N m] the same over established samples only
+    phantom_late_max: float  #: [N m] over the valid samples of the run's second half
     n_valid: int
     n_established: int
 
@@ -425,7 +427,7 @@ def compute_metrics(run: Run) -> Metrics:
         (np.abs(np.nan_to_num(tq_err, nan=np.inf)) <= tol).all(axis=1)
     t_first = float(run.t[run.valid][0]) if run.valid.any() else math.nan
     conv = convergence_time(run.t, ok, t_first) if math.isfinite(t_first) else math.nan
-    ph_max = ph_mean = ph_est = math.nan
+    ph_max = ph_mean = ph_est = ph_late = math.nan
     und = [i for i, u in enumerate(run.undriven) if u]
     free = vm & ~run.brake
     if und and free.any():
@@ -435,10 +437,15 @@ def compute_metrics(run: Run) -> Metrics:
         free_est = em[free]
         if free_est.any():
             ph_est = float(ph[free_est].max())
+        tv = run.t[vm]
+        late = run.t[free] >= 0.5 * (tv[0] + tv[-1])
+        if late.any():
+            ph_late = float(ph[late].max())
     return Metrics(
         label=run.label, scenario=run.scenario, info=dict(run.info), speed_max=sp_max,
         speed_rms=sp_rms, converge=conv, wheels=wheels, phantom_max=ph_max,
-        phantom_mean=ph_mean, phantom_est_max=ph_est, n_valid=int(vm.sum()),
+        phantom_mean=ph_mean, phantom_est_max=ph_est, phantom_late_max=ph_late,
+        n_valid=int(vm.sum()),
         n_established=int(em.sum()),
     )
 
@@ -454,7 +461,7 @@ def summary_table(metrics: Sequence[Metrics]) -> str:
     """One Markdown line per run: speed, worst wheel torque MAE %, phantom, convergence."""
     head = ("| run | drivetrain | theta [1/s] | rate [Hz] | speed err max / RMS [m/s] | "
             "torque MAE established, % of peak (FL FR RL RR) | worst % | phantom max / mean "
-            "[N m] | phantom max established [N m] | converge [s] |")
+            "[N m] | phantom max established / 2nd half [N m] | converge [s] |")
     lines = [head, "|" + "---|" * 10]
     for m in metrics:
         pct = " ".join(_f(w.torque_pct, ".2f") for w in m.wheels)
@@ -463,7 +470,8 @@ def summary_table(metrics: Sequence[Metrics]) -> str:
             f"| {m.label} | {m.info.get('drivetrain', '')} | {_f(theta, 'g')}"
             f" | {_f(rate, 'g')} | {_f(m.speed_max, '.3f')} / "
             f"{_f(m.speed_rms, '.3f')} | {pct} | {_f(m.worst_torque_pct, '.2f')} | "
-            f"{_f(m.phantom_max)} / {_f(m.phantom_mean)} | {_f(m.phantom_est_max)} | "
+            f"{_f(m.phantom_max)} / {_f(m.phantom_mean)} | {_f(m.phantom_est_max)} / "
+            f"{_f(m.phantom_late_max)} | "
             f"{_f(m.converge, '.2f')} |")
     return "\n".join(lines) + "\n"
 
@@ -491,6 +499,7 @@ def metrics_dict(m: Metrics) -> dict[str, Any]:
         "label": m.label, "scenario": m.scenario, "info": m.info, "speed_max": m.speed_max,
         "speed_rms": m.speed_rms, "converge": m.converge, "phantom_max": m.phantom_max,
         "phantom_mean": m.phantom_mean, "phantom_est_max": m.phantom_est_max,
+        "phantom_late_max": m.phantom_late_max,
         "n_valid": m.n_valid, "n_established": m.n_established,
         "wheels": {w: {**wm.__dict__, "torque_pct": wm.torque_pct}
                    for w, wm in zip(WHEELS, m.wheels, strict=True)},
