@@ -36,6 +36,7 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from torque_observer.evaluate import (
+    _rel,
     compute_metrics,
     config_tree,
     make_config,
@@ -165,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
         args.recommend_noise)
     lines = ["# Sweep: theta x wheel-speed noise x bus rate\n",
              f"Scenarios: {', '.join(scenarios)} (full length, their own seeds); configuration "
-             f"`{source}` + {', '.join(f'`{p}`' for p in args.overlay) or 'no overlay'}; "
+             f"`{_rel(source)}` + {', '.join(f'`{p}`' for p in args.overlay) or 'no overlay'}; "
              f"{len(rows)} runs in {elapsed:.0f} s on {args.jobs} processes.\n",
              "Worst wheel's torque MAE in % of its peak, mean over the scenarios: established / "
              "including transients. Speed: the largest max speed error over the scenarios.\n"]

@@ -662,6 +662,17 @@ def evaluate_cases(
     return results
 
 
+def _rel(path: str | None) -> str:
+    """A path relative to the working directory when it lies below it (stable across machines)."""
+    if path is None:
+        return "-"
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def write_results(
     results: Sequence[tuple[Run, Metrics]], out_dir: str | Path, source: str | None = None,
     command: str | None = None,
@@ -675,7 +686,7 @@ def write_results(
     parts = ["# Evaluation results\n"]
     if command:
         parts.append(f"Reproduce: `{command}`\n")
-    parts.append(f"Observer configuration: `{source}`. Definitions: `torque_observer.evaluate` "
+    parts.append(f"Observer configuration: `{_rel(source)}`. Definitions: `torque_observer.evaluate` "
                  "(docs/results.md).\n")
     parts.append("## Summary\n")
     parts.append(summary_table(ms))

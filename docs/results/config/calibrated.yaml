@@ -1,7 +1,7 @@
-# torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius (config /work/main/config/default.yaml)
-# fit: RMS mu residual 0.0242 (uncalibrated 0.0919), R^2 0.9923 (uncalibrated 0.8878), 2580 wheel samples
+# torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor (config /work/main/config/default.yaml)
+# fit: RMS mu residual 0.0205 (uncalibrated 0.0923), R^2 0.9944 (uncalibrated 0.8868), 2580 wheel samples
 vehicle:
-  free_radius: 0.30893  # m, effective R0
+  rolling_radius_factor: 0.3368  # Rr = R0 - factor Fz/kz (eq. 4)
 tire:
-  front: {c1: 2.50000, c2: 9.3965, c3: 0.50311}
-  rear: {c1: 1.98275, c2: 9.2038, c3: 0.51119}
+  front: {c1: 2.33463, c2: 9.7833, c3: 0.51088}
+  rear: {c1: 1.45763, c2: 14.1538, c3: 0.51359}

@@ -1,0 +1,25 @@
+#!/bin/sh
+# Regenerates every figure and table of docs/results.md (about 10 minutes on 2 cores).
+# Run from the repository root with the venv's torque-observer on PATH:
+#   PATH=$PWD/.venv/bin:$PATH sh docs/results/reproduce.sh
+# Logs and truth tables of the calibration runs go to build/ (not committed).
+set -eu
+R=docs/results
+mkdir -p build/calib
+# 1. calibration runs with known torques, and the fits (seed s.4.3, Figs. 3, 6-7)
+torque-observer inject --scenario brake-release --log build/calib/brake-release.log --truth build/calib/brake-release.csv
+torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor -o $R/config/calibrated.yaml --plots $R/calibration
+torque-observer inject --scenario worn-front-tires --seed 12 --log build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv
+torque-observer calibrate build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv --radius-factor -o $R/config/calibrated-worn.yaml --plots $R/calibration-worn
+# 2. the seed's cases as the seed ran them: preset tyre law, theta 700 1/s, 100 Hz
+torque-observer evaluate --seed-cases -o $R/seed-default
+# 3. the same with the brake-release calibration and the evaluation tuning (theta 100, low_speed 4)
+torque-observer evaluate --seed-cases --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml -o $R/seed-calibrated
+# 4. the calibration's effect alone: the preset with the same tuning, on the other scenarios
+torque-observer evaluate nominal-braking worn-front-tires full-acceleration --overlay $R/config/tuning.yaml -o $R/preset-tuned --no-plots
+# 5. worn tyres, recalibrated on a run of the worn car (another seed)
+torque-observer evaluate worn-front-tires --overlay $R/config/calibrated-worn.yaml --overlay $R/config/tuning.yaml -o $R/worn-recalibrated
+# 6. nominal braking with extra wheel-speed noise
+torque-observer evaluate nominal-braking --noise 0.05 --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml -o $R/nominal-noise-0.05 --no-plots
+# 7. the sweep: theta x noise x bus rate
+python tools/sweep.py -o $R/sweep --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml
