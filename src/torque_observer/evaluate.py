@@ -686,8 +686,8 @@ def write_results(
     parts = ["# Evaluation results\n"]
     if command:
         parts.append(f"Reproduce: `{command}`\n")
-    parts.append(f"Observer configuration: `{_rel(source)}`. Definitions: `torque_observer.evaluate` "
-                 "(docs/results.md).\n")
+    parts.append(f"Observer configuration: `{_rel(source)}`. Definitions: "
+                 "`torque_observer.evaluate` (docs/results.md).\n")
     parts.append("## Summary\n")
     parts.append(summary_table(ms))
     parts.append("\n## Per wheel\n")
