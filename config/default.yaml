@@ -29,6 +29,7 @@ can:                        # the daemon: bus, DBC files, signal mapping (docs/d
   # output_dbc: ...         # DBC of the estimate frames (default: the project's)
   receive_filters: auto     # kernel ID filters: auto (= on for socketcan), true, false
   send: true                # false = listen only
+  dejitter: true            # wheel-speed sample times on the sender's periodic grid, not raw receive times
   inputs:
     wheel_speeds:
       message: WheelSpeeds

@@ -79,6 +79,8 @@ class CanConfig:
     output_dbc: str | None = None  #: DBC of the estimate frames (the project's by default)
     receive_filters: bool | str = "auto"  #: kernel ID filters: True, False, "auto" (= socketcan)
     send: bool = True  #: false = listen only (estimates computed, nothing transmitted)
+    #: wheel-speed sample times on the sender's periodic grid rather than raw receive times
+    dejitter: bool = True
     inputs: CanInputs = field(default_factory=CanInputs)
 
 
@@ -170,6 +172,7 @@ def read_can(r: Reader) -> CanConfig:
         output_dbc=out,
         receive_filters=_read_filters(r),
         send=r.boolean("send", d.send),
+        dejitter=r.boolean("dejitter", d.dejitter),
         inputs=CanInputs(speeds, loads, brake),
     )
     r.finish()

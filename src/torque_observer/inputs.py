@@ -4,7 +4,8 @@ No bus and no clock here: every time is an argument. ``arrival`` is when the run
 frame off the bus (``time.monotonic()`` live, the log's time in replay); freshness and timeouts
 are judged on that clock. A frame's own ``timestamp`` (the kernel's receive time on socketcan, in
 CLOCK_REALTIME, which NTP may step) is turned into the observer's sample time by
-:class:`SampleClock`, which keeps the kernel's precise spacing but re-anchors on jumps.
+:class:`SampleClock`, which keeps the kernel's precise spacing but re-anchors on jumps, and
+:class:`PeriodicGrid` takes out the arrival jitter of a periodic sender.
 """
 
 from __future__ import annotations
@@ -81,6 +82,58 @@ class SampleClock:
     def reset(self) -> None:
         self.offset = None
         self.last = None
+
+
+class PeriodicGrid:
+    """Sample times of a periodic sender, with the bus's arrival jitter taken out.
+
+    A wheel-speed ECU samples on its own fixed clock; the frame's receive time adds the bus and
+    scheduling jitter on top (milliseconds on a loaded machine, where python-can's virtual bus
+    stamps the send time). The observer integrates between consecutive sample times, so a 1 ms
+    error in a 10 ms interval is a 10 % error of the wheel acceleration it sees for that step.
+    This tracks the sender's grid ``t_k = t_0 + k T`` as a phase-locked loop: each stamp moves the
+    grid phase by ``phase_gain`` of its residual and the period by ``period_gain``, so the grid
+    follows clock drift but not jitter. A stamp more than ``tolerance`` periods off the grid
+    (a sender that is not periodic, a restart) re-anchors the grid on it (counted in
+    ``anchors``); dropped frames just skip grid points.
+    """
+
+    def __init__(
+        self,
+        period: float,
+        phase_gain: float = 0.02,
+        period_gain: float = 0.001,
+        tolerance: float = 0.4,
+        max_skip: int = 20,
+    ) -> None:
+        self.nominal = period
+        self.phase_gain = phase_gain
+        self.period_gain = period_gain
+        self.tolerance = tolerance
+        self.max_skip = max_skip
+        self.period = period
+        self.last: float | None = None
+        self.anchors = 0
+
+    def __call__(self, t: float) -> float:
+        last, period = self.last, self.period
+        if last is None:
+            self.last = t
+            return t
+        n = round((t - last) / period)
+        if n < 1 or n > self.max_skip or abs(t - last - n * period) > self.tolerance * period:
+            self.anchors += 1
+            self.period = self.nominal
+            self.last = t
+            return t
+        residual = t - (last + n * period)
+        self.period = period + self.period_gain * residual / n
+        self.last = last + n * period + self.phase_gain * residual
+        return self.last
+
+    def reset(self) -> None:
+        self.last = None
+        self.period = self.nominal
 
 
 class RateLimitedLog:

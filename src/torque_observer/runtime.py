@@ -38,7 +38,7 @@ from .codec import (
 )
 from .config import Config
 from .errors import BusError
-from .inputs import InputState, RateLimitedLog, SampleClock
+from .inputs import InputState, PeriodicGrid, RateLimitedLog, SampleClock
 from .observer import Estimate, Observer
 from .sdnotify import Notifier
 
@@ -72,6 +72,8 @@ class Core:
         self.brake = InputState(mapping.brake) if mapping.brake is not None else None
         self._by_id = {k: self._state_for(spec.name) for k, spec in mapping.by_id.items()}
         self.clock = SampleClock()
+        #: wheel-speed sample times de-jittered on the sender's grid (``can.dejitter``)
+        self.grid = PeriodicGrid(mapping.speeds.cycle_time) if cfg.can.dejitter else None
         self.period = 1.0 / cfg.observer.rate_hz
         status_cycle = 0.1
         if self.encoder is not None:
@@ -124,7 +126,10 @@ class Core:
             self.limited.warning(f"drop-{err.reason.name}", arrival, "dropped frame: %s", err)
             return
         if state is self.speeds:
-            self._sample(self.clock(msg.timestamp, arrival), values, arrival)
+            t = self.clock(msg.timestamp, arrival)
+            if self.grid is not None:
+                t = self.grid(t)
+            self._sample(t, values, arrival)
 
     def _count_drop(self, reason: Drop) -> None:
         s = self.stats
