@@ -42,6 +42,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--noise", type=float, metavar="RAD_S",
                    help="additive wheel-speed noise of the sensors [rad/s] (scenario override)")
     p.add_argument("--seed", type=int, help="override the scenarios' random seed")
+    p.add_argument("--scenario-overlay", action="append", default=[], metavar="YAML",
+                   help="merge this YAML into every scenario (e.g. sensors.frames.jitter: 0); "
+                        "repeatable")
     p.add_argument("--no-match-surface", action="store_true",
                    help="keep the configuration's tyre preset even where the scenario's road "
                         "differs (by default a single preset follows the scenario's surface; "
@@ -57,11 +60,16 @@ def run(args: argparse.Namespace) -> int:
     for path in args.overlay:
         over, _ = config_tree(path)
         tree = merge_tree(tree, over)
+    scen_over: dict = {}
+    for path in args.scenario_overlay:
+        scen_over = merge_tree(scen_over, config_tree(path)[0])
     if args.seed_cases:
         cases = seed_cases()
     else:
         names = args.scenarios or [n for n, _ in list_scenarios()]
         cases = [Case(n, Path(n).stem if n.endswith((".yaml", ".yml")) else n) for n in names]
+    for case in cases:
+        case.overrides = merge_tree(scen_over, case.overrides)
     if not cases:
         raise ConfigError([("", "no scenarios to evaluate")], source)
     results = evaluate_cases(
