@@ -23,5 +23,7 @@ torque-observer evaluate worn-front-tires --overlay $R/config/calibrated-worn.ya
 torque-observer evaluate nominal-braking --noise 0.05 --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml -o $R/nominal-noise-0.05 --no-plots
 # 7. nominal braking with exactly periodic frames (the tick's publishing age)
 torque-observer evaluate nominal-braking --scenario-overlay $R/config/no-frame-jitter.yaml --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml -o $R/nominal-no-jitter --no-plots
-# 8. the sweep: theta x noise x bus rate
+# 8. every scenario, preset law (following each scenario's surface) with the tuning
+torque-observer evaluate --overlay $R/config/tuning.yaml -o $R/all-scenarios --no-plots
+# 9. the sweep: theta x noise x bus rate
 python tools/sweep.py -o $R/sweep --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml

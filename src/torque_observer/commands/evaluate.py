@@ -27,8 +27,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed-cases", action="store_true",
                    help="the seed paper's cases: nominal-braking, worn-front-tires, "
                         "full-acceleration with awd and with fwd")
-    p.add_argument("-o", "--output", default="evaluation", metavar="DIR",
-                   help="results folder (default: evaluation/)")
+    p.add_argument("-o", "--output", default="build/evaluation", metavar="DIR",
+                   help="results folder (default: build/evaluation/)")
     p.add_argument("--config", help="observer configuration (default: config/default.yaml)")
     p.add_argument("--overlay", action="append", default=[], metavar="YAML",
                    help="merge this YAML into the configuration (e.g. a calibrate snippet); "
