@@ -434,29 +434,36 @@ def plot_open_loop(
     s: Samples, runs: Mapping[str, OpenLoop], path: str | Path, truth_force: np.ndarray | None,
     title: str = "",
 ) -> Path:
-    """The seed's Figs. 6-7: model wheel speeds and forces (known torques) vs measured."""
+    """The seed's Figs. 6-7: model wheel speeds and forces (known torques) vs measured.
+
+    Per wheel (rows FL, FR, RL, RR): wheel speeds, their model - measured difference, and the tyre
+    forces against the reference (or, without one, the force implied by the known torque).
+    """
     plt = _plt()
-    fig, ax = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
+    fig, ax = plt.subplots(4, 3, figsize=(14, 9), sharex=True)
     styles = ["r--", "b:", "g-."]
+    ref_force = truth_force
+    if ref_force is None:
+        domega = wheel_acceleration(s.t, s.omega)
+        ref_force = (s.torque - 1.2 * domega) / 0.3
     for i, w in enumerate(WHEELS):
         ax[i, 0].plot(s.t, s.omega[:, i], "k", lw=1.0, label="measured")
-        if truth_force is not None:
-            ax[i, 1].plot(s.t, truth_force[:, i], "k", lw=1.0, label="reference")
-        else:
-            domega = wheel_acceleration(s.t, s.omega)
-            ax[i, 1].plot(s.t, (s.torque[:, i] - 1.2 * domega[:, i]) / 0.3, "k", lw=1.0,
-                          label="from torque")
+        ax[i, 2].plot(s.t, ref_force[:, i], "k", lw=1.0,
+                      label="reference" if truth_force is not None else "from torque")
         for (name, ol), st in zip(runs.items(), styles, strict=False):
+            k = np.clip(np.searchsorted(s.t, ol.t), 0, len(s.t) - 1)
             ax[i, 0].plot(ol.t, ol.omega[:, i], st, lw=1.0, label=name)
-            ax[i, 1].plot(ol.t, ol.force[:, i], st, lw=1.0, label=name)
+            ax[i, 1].plot(ol.t, ol.omega[:, i] - s.omega[k, i], st, lw=1.0, label=name)
+            ax[i, 2].plot(ol.t, ol.force[:, i], st, lw=1.0, label=name)
         ax[i, 0].set_ylabel(f"{w} wheel speed [rad/s]", fontsize=8)
-        ax[i, 1].set_ylabel(f"{w} force Fx [N]", fontsize=8)
+        ax[i, 1].set_ylabel(f"{w} model - measured [rad/s]", fontsize=8)
+        ax[i, 2].set_ylabel(f"{w} force Fx [N]", fontsize=8)
+        ax[i, 1].axhline(0.0, color="k", lw=0.5)
         for a in ax[i]:
             a.grid(True, alpha=0.3)
-    ax[0, 0].legend(fontsize=7)
-    ax[0, 1].legend(fontsize=7)
-    ax[-1, 0].set_xlabel("time [s]")
-    ax[-1, 1].set_xlabel("time [s]")
+    for j in range(3):
+        ax[0, j].legend(fontsize=7)
+        ax[-1, j].set_xlabel("time [s]")
     fig.suptitle(title or "open-loop model check (seed Figs. 6-7)", fontsize=9)
     fig.tight_layout()
     p = Path(path)

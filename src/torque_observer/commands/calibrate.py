@@ -89,6 +89,11 @@ def run(args: argparse.Namespace) -> int:
             "model, configured law": open_loop(cfg.model(), s, t0, t1),
             "model, fitted law": open_loop(fitted.model(), s, t0, t1),
         }
+        for name, ol in runs.items():
+            k = np.clip(np.searchsorted(s.t, ol.t), 0, len(s.t) - 1)
+            rms = float(np.sqrt(np.mean((ol.omega - s.omega[k]) ** 2)))
+            print(f"open loop, {name}: wheel-speed RMS error {rms:.3f} rad/s "
+                  f"(t {t0:.2f}-{t1:.2f} s)", file=sys.stderr)
         tf = None
         if all(f"force_{w}" in truth for w in ("FL", "FR", "RL", "RR")):
             tf = np.column_stack([np.interp(s.t, truth["time"], truth[f"force_{w}"])
