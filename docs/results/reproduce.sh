@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates every figure and table of docs/results.md (about 10 minutes on 2 cores).
+# Regenerates every figure and table of docs/results.md (a few minutes on 2 idle cores).
 # Run from the repository root with the venv's torque-observer on PATH:
 #   PATH=$PWD/.venv/bin:$PATH sh docs/results/reproduce.sh
 # Logs and truth tables of the calibration runs go to build/ (not committed).
@@ -8,9 +8,12 @@ R=docs/results
 mkdir -p build/calib
 # 1. calibration runs with known torques, and the fits (seed s.4.3, Figs. 3, 6-7)
 torque-observer inject --scenario brake-release --log build/calib/brake-release.log --truth build/calib/brake-release.csv
-torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor -o $R/config/calibrated.yaml --plots $R/calibration
+mkdir -p $R/calibration $R/calibration-worn
+torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor -o $R/config/calibrated.yaml --plots $R/calibration > $R/calibration/calibrate.txt 2>&1
+cat $R/calibration/calibrate.txt
 torque-observer inject --scenario worn-front-tires --seed 12 --log build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv
-torque-observer calibrate build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv --radius-factor -o $R/config/calibrated-worn.yaml --plots $R/calibration-worn
+torque-observer calibrate build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv --radius-factor -o $R/config/calibrated-worn.yaml --plots $R/calibration-worn > $R/calibration-worn/calibrate.txt 2>&1
+cat $R/calibration-worn/calibrate.txt
 # 2. the seed's cases as the seed ran them: preset tyre law, theta 700 1/s, 100 Hz
 torque-observer evaluate --seed-cases -o $R/seed-default
 # 3. the same with the brake-release calibration and the evaluation tuning (theta 100, low_speed 4)
