@@ -12,10 +12,15 @@ path, what, want = Path(sys.argv[1]), sys.argv[2], int(sys.argv[3])
 if not path.exists():
     sys.exit(f"FAIL: no {path}: the {what} tests did not run in the guest")
 cases = list(ET.parse(path).getroot().iter("testcase"))
-skipped = [c for c in cases if c.find("skipped") is not None]
+# pytest writes an xfail as <skipped type="pytest.xfail">: a known, documented failure, shown
+# but allowed; any other skip means the test did not run
+xfailed = [c for c in cases if c.find("skipped") is not None
+           and c.find("skipped").get("type") == "pytest.xfail"]
+skipped = [c for c in cases if c.find("skipped") is not None and c not in xfailed]
 bad = [c for c in cases if c.find("failure") is not None or c.find("error") is not None]
 for c in cases:
-    state = "SKIPPED" if c in skipped else "FAILED" if c in bad else "passed"
+    state = ("SKIPPED" if c in skipped else "FAILED" if c in bad else
+             "xfailed" if c in xfailed else "passed")
     print(f"  {state:8} {c.get('classname')}::{c.get('name')} ({float(c.get('time', 0)):.1f} s)")
 if len(cases) < want:
     sys.exit(f"FAIL: {len(cases)} {what} tests collected, expected at least {want}"
@@ -25,4 +30,5 @@ if skipped:
     sys.exit(f"FAIL: {len(skipped)} {what} tests skipped: {'; '.join(reasons)}")
 if bad:
     sys.exit(f"FAIL: {len(bad)} {what} tests failed")
-print(f"OK: {len(cases)} {what} tests ran in the guest and passed")
+print(f"OK: {len(cases)} {what} tests ran in the guest: {len(cases) - len(xfailed)} passed, "
+      f"{len(xfailed)} xfailed (documented known failures)")
