@@ -14,6 +14,10 @@ cat $R/calibration/calibrate.txt
 torque-observer inject --scenario worn-front-tires --seed 12 --log build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv
 torque-observer calibrate build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv --radius-factor -o $R/config/calibrated-worn.yaml --plots $R/calibration-worn > $R/calibration-worn/calibrate.txt 2>&1
 cat $R/calibration-worn/calibrate.txt
+# 1b. a calibration from one braking operating point only, evaluated on the others
+torque-observer inject --scenario nominal-braking --seed 21 --log build/calib/nominal-braking.log --truth build/calib/nominal-braking.csv
+torque-observer calibrate build/calib/nominal-braking.log --truth build/calib/nominal-braking.csv --radius-factor -o $R/config/calibrated-nominal.yaml
+torque-observer evaluate brake-release full-acceleration worn-front-tires nominal-braking --overlay $R/config/calibrated-nominal.yaml --overlay $R/config/tuning.yaml -o $R/calibrated-nominal --no-plots
 # 2. the seed's cases as the seed ran them: preset tyre law, theta 700 1/s, 100 Hz
 torque-observer evaluate --seed-cases -o $R/seed-default
 # 3. the same with the brake-release calibration and the evaluation tuning (theta 100, low_speed 4)
