@@ -26,7 +26,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", metavar="SNIPPET.yaml", help="write the YAML snippet here")
     p.add_argument("--radius", action="store_true",
                    help="also fit the effective free radius vehicle.free_radius "
-                        "(Rr = R0 - 0.28 Fz/kz, Rl = R0 - Fz/kz)")
+                        "(Rr = R0 - factor Fz/kz, Rl = R0 - Fz/kz)")
     p.add_argument("--radius-factor", action="store_true",
                    help="also fit vehicle.rolling_radius_factor (Rr = R0 - factor Fz/kz, eq. 4)")
     p.add_argument("--min-speed", type=float, default=5.0, metavar="M_S",
