@@ -370,3 +370,53 @@ def test_random_physical_inputs_never_give_non_finite_outputs(seq, drivetrain, t
         est = obs.update(t, omega, load, brake)
         values = (*est.torque, *est.force, est.speed)
         assert all(math.isfinite(v) for v in values), (est, omega, load)
+
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("with_status", [False, True])
+def test_fwd_full_acceleration_of_the_simulator_stays_locked(with_status):
+    """Regression, against the independent simulator's sensors: the free-rolling feedback once
+    diverged at the launch (speed error 80 m/s) when the brake status said "free" while the
+    toothed-wheel sensors still read 0 or one tooth on some wheels."""
+    from torque_observer.inject import generate
+    from torque_observer.sim import load_scenario
+
+    traffic = generate(load_scenario("full-acceleration", {"duration": 8.0}))
+    ws, wl = traffic.samples["WheelSpeeds"], traffic.samples["WheelLoads"]
+    wheels = ("FL", "FR", "RL", "RR")
+    obs = Observer(cfg_with("fwd"))
+    speed, rear = [], []
+    for k, t in enumerate(ws["sample_time"]):
+        j = max(0, int(np.searchsorted(wl["sample_time"], t, side="right")) - 1)
+        est = obs.update(t, [ws[f"WheelSpeed_{w}"][k] for w in wheels],
+                         [wl[f"WheelLoad_{w}"][j] for w in wheels],
+                         False if with_status else None)
+        speed.append(est.speed)
+        rear.append(est.torque[2:])
+    t = np.asarray(ws["sample_time"])
+    vx = np.interp(t, traffic.truth["time"], traffic.truth["vx"])
+    fast = vx > 5.0
+    assert np.abs(np.asarray(speed) - vx)[fast].max() < 0.3
+    assert np.abs(np.asarray(rear))[fast].mean() < 20.0
+
+
+def launch_drive(t):
+    f = ramp(t, 0.2, 0.4, 0, 1)
+    return (1000 * f, 1000 * f, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("theta", [100.0, 700.0])
+@pytest.mark.parametrize("with_status", [False, True])
+def test_fwd_launch_from_standstill_with_a_sensor_that_reads_zero_when_slow(theta, with_status):
+    """A launch with a tyre mismatch, through sensors that read 0 when slow, in the twin."""
+    truth = dataclasses.replace(cfg_with("fwd"), tire=MISMATCH)
+    run = simulate(truth, 0.0, 4.0, launch_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+    omega = np.where(np.abs(run.omega) < 1.5, 0.0, run.omega)  # sensors read 0 below 1.5 rad/s
+    sensed = dataclasses.replace(run, omega=omega)
+    brake = np.zeros(len(run.t), dtype=bool) if with_status else None
+    tq, _, sp, _ = run_observer(Observer(cfg_with("fwd", theta)), sensed, brake)
+    fast = run.vx > 3.0
+    assert np.abs(sp - run.vx)[fast].max() < 0.3
+    late = run.t > 2.5
+    assert np.abs(tq[late, 2:]).max() < 20.0

@@ -64,6 +64,8 @@ Vec4 = tuple[float, float, float, float]
 _NEWTON_MAX = 5
 _NEWTON_LINEAR = 2e-3
 _OMEGA0 = ROLLING_RESISTANCE_OMEGA0
+#: Largest slip of a wheel taken as rolling free for the speed feedback.
+_FREE_SLIP = 0.05
 #: Steepest-first: a free-rolling wheel whose tyre force changes less than this with vx [N s/m]
 #: (past the friction peak, or unloaded) says nothing about the speed and is left out.
 _MIN_DFDV = 100.0
@@ -242,7 +244,7 @@ def _free_rolling(p: Params, s: State, brake: bool | None) -> tuple[bool, bool, 
         traction = drive if s.vx >= 0.0 else -drive
         free = traction > p.traction_threshold and abs(s.vx) > p.low_speed
     else:
-        free = not brake
+        free = not brake and abs(s.vx) > p.low_speed
     return p.undriven if free else _NONE_FREE
 
 
@@ -296,9 +298,12 @@ def step(
     # Speed error seen by free-rolling undriven wheels: their (phantom) torque means vx is off.
     n = 0
     err = 0.0
-    if free is not _NONE_FREE and p.speed_feedback > 0.0:
+    vx0 = s.vx
+    if free is not _NONE_FREE and p.speed_feedback > 0.0 and abs(vx0) > p.low_speed:
         for i in range(4):
-            if free[i] and s.dfdv[i] < -_MIN_DFDV:
+            # only a wheel that does roll (small slip, on the steep part of the law) says
+            # anything about the speed: not one the sensor reads 0 on, nor a spinning one
+            if free[i] and s.dfdv[i] < -_MIN_DFDV and abs(wr[i] - vx0) < _FREE_SLIP * abs(vx0):
                 # phantom torque = Rl dF/dvx * (vx error)
                 err += inertia[i] * s.tau[i] / (rl[i] * s.dfdv[i])
                 n += 1
