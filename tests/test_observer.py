@@ -420,3 +420,18 @@ def test_fwd_launch_from_standstill_with_a_sensor_that_reads_zero_when_slow(thet
     assert np.abs(sp - run.vx)[fast].max() < 0.3
     late = run.t > 2.5
     assert np.abs(tq[late, 2:]).max() < 20.0
+
+
+def test_speed_is_carried_to_the_publishing_time(braking_1k):
+    run = subsample(braking_1k, 10)
+    obs = Observer(cfg_with())
+    for k in range(len(run.t)):
+        est = obs.update(run.t[k], run.omega[k], run.load[k])
+        if run.t[k] >= 2.0:
+            break
+    true_accel = np.gradient(braking_1k.vx, braking_1k.t)[int(round(est.t * 1000))]
+    assert est.accel == pytest.approx(true_accel, rel=0.01)
+    later = np.interp(est.t + 0.007, braking_1k.t, braking_1k.vx)
+    assert abs(est.speed_at(est.t + 0.007) - later) < 0.002
+    assert est.speed_at(est.t - 1.0) == est.speed  # never backwards
+    assert est.speed_at(est.t + 1.0, max_age=0.01) == pytest.approx(est.speed + 0.01 * est.accel)

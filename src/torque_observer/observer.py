@@ -148,7 +148,9 @@ class Estimate(NamedTuple):
     ``speed`` [m/s] the vehicle speed. ``degraded`` says the torques are not to be trusted (low
     speed, standstill, or just initialised); ``reset`` that this update re-initialised the
     observer; ``resets`` counts re-initialisations after the first; ``free_rolling`` says which
-    wheels were taken to roll without torque on this update.
+    wheels were taken to roll without torque on this update; ``accel`` [m/s^2] is the model's
+    vehicle acceleration (sum of forces less drag, over the mass), which carries ``speed``
+    forward to a publishing time shortly after ``t``.
     """
 
     t: float
@@ -159,6 +161,15 @@ class Estimate(NamedTuple):
     reset: bool
     resets: int
     free_rolling: tuple[bool, bool, bool, bool] = (False, False, False, False)
+    accel: float = 0.0
+
+    def speed_at(self, t: float, max_age: float = 0.05) -> float:
+        """The speed carried from the sample time to ``t`` [s] by ``accel`` (at most ``max_age``
+        ahead; never backwards)."""
+        age = t - self.t
+        if age <= 0.0:
+            return self.speed
+        return self.speed + self.accel * (age if age < max_age else max_age)
 
 
 @lru_cache(maxsize=64)
@@ -439,7 +450,9 @@ def output(
             ):
                 torque[i] = 0.0
     degraded = abs(s.vx) < p.low_speed or (s.t - s.t_init) < p.settle_time
-    return Estimate(s.t, tuple(torque), s.force, s.vx, degraded, reset, resets, free)  # type: ignore[arg-type]
+    f = s.force
+    accel = (f[0] + f[1] + f[2] + f[3] - p.drag_k * s.vx * abs(s.vx)) / p.mass
+    return Estimate(s.t, tuple(torque), f, s.vx, degraded, reset, resets, free, accel)  # type: ignore[arg-type]
 
 
 def _check4(name: str, values: Sequence[float]) -> Vec4:

@@ -213,7 +213,9 @@ class Core:
             zero = (0.0, 0.0, 0.0, 0.0)
             raw = (now, False, False, False, 0.0, zero, zero)
         else:
-            raw = (now, valid, est.degraded, self._reset_pending, est.speed, est.torque, est.force)
+            # the speed of the latest sample, carried to this tick by the model's acceleration
+            speed = est.speed_at(now, 2.0 * self.period)
+            raw = (now, valid, est.degraded, self._reset_pending, speed, est.torque, est.force)
         self._reset_pending = False
         frames: list[can.Message] = []
         if self.encoder is not None:
