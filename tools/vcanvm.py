@@ -44,6 +44,9 @@ HOST_PACKAGES: dict[str, str] = {
     "can-utils": "candump",
     "iproute2": "ip",
 }
+#: and for --systemd: the guest boots this host's own userspace, so systemd and udev (without
+#: udev there are no device units, and BindsTo= on sys-subsystem-net-devices-vcan0 never starts)
+SYSTEMD_PACKAGES: dict[str, str] = {"systemd": "systemctl", "udev": "udevadm"}
 
 #: Modules the guest loads, dependencies first (REFERENCE.md s.3). The order is recomputed from
 #: each module's ``depends=`` so a kernel update that adds a dependency still boots.
@@ -84,9 +87,10 @@ def default_cache_dir() -> Path:
 # --------------------------------------------------------------------------- host packages
 
 
-def missing_programs() -> dict[str, str]:
+def missing_programs(mode: str = "vcan") -> dict[str, str]:
     """Debian package -> program, for every package whose program is not on PATH."""
-    return {pkg: prog for pkg, prog in HOST_PACKAGES.items() if shutil.which(prog) is None}
+    pkgs = {**HOST_PACKAGES, **(SYSTEMD_PACKAGES if mode == "systemd" else {})}
+    return {pkg: prog for pkg, prog in pkgs.items() if shutil.which(prog) is None}
 
 
 def busybox_is_static(path: str) -> bool:
@@ -96,8 +100,8 @@ def busybox_is_static(path: str) -> bool:
     return b"/lib64/ld-linux" not in head and b"/lib/ld-linux" not in head
 
 
-def ensure_host_packages(install: bool) -> None:
-    missing = missing_programs()
+def ensure_host_packages(install: bool, mode: str = "vcan") -> None:
+    missing = missing_programs(mode)
     bb = shutil.which("busybox")
     if bb and not busybox_is_static(bb):
         missing["busybox-static"] = "busybox (static)"
@@ -123,7 +127,7 @@ def ensure_host_packages(install: bool) -> None:
             f"apt-get install {' '.join(pkgs)} failed (exit {res.returncode}); "
             f"try `apt-get update` first. Last output:\n{res.stdout[-1500:]}{res.stderr[-1500:]}"
         )
-    still = missing_programs()
+    still = missing_programs(mode)
     if still:
         raise VmError(f"still missing after apt-get install: {', '.join(still.values())}")
 
@@ -379,7 +383,7 @@ def qemu_command(kernel: Kernel, initramfs: Path, results: Path, memory: str, sm
 def run_guest(argv: list[str], *, cache: Path, results: Path, cwd: Path, venv: Path,
               timeout: int, memory: str, smp: int, install: bool, mode: str = "vcan",
               echo_boot: bool = False) -> RunResult:
-    ensure_host_packages(install)
+    ensure_host_packages(install, mode)
     kernel = ensure_kernel(cache)
     initramfs = ensure_initramfs(cache, kernel)
     results.mkdir(parents=True, exist_ok=True)
@@ -498,7 +502,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         if args.check:
-            missing = missing_programs()
+            missing = missing_programs("systemd" if args.systemd else "vcan")
             for pkg, prog in missing.items():
                 print(f"missing: {prog} (apt-get install {pkg})")
             try:
