@@ -238,7 +238,6 @@ def test_watchdog_kills_a_stalled_loop_and_restart_brings_frames_back(
 
 def test_link_delete_stops_the_unit_and_re_adding_lets_it_start(deployed: dict[str, Any]) -> None:
     assert show("ActiveState")["ActiveState"] == "active"
-    n0 = int(show("NRestarts")["NRestarts"])
     subprocess.run(["ip", "link", "del", "vcan0"], check=True, timeout=30)
     t0 = time.monotonic()
     p = wait_for(lambda: (lambda q: q if q["ActiveState"] in ("inactive", "failed") else None)(
@@ -248,8 +247,9 @@ def test_link_delete_stops_the_unit_and_re_adding_lets_it_start(deployed: dict[s
     later = show_all()
     record("bindsto", {"stopped_after_s": round(t_stop, 2), "state": p["ActiveState"],
                        "result": p["Result"], "state_5s_later": later["ActiveState"]})
+    # (NRestarts is no witness: a stop through BindsTo= resets it)
     assert later["ActiveState"] in ("inactive", "failed"), later
-    assert int(later["NRestarts"]) == n0, f"restarted without its device: {later}"
+    assert later["MainPID"] == "0", f"running again without its device: {later}"
     subprocess.run(["ip", "link", "add", "vcan0", "type", "vcan"], check=True, timeout=30)
     subprocess.run(["ip", "link", "set", "vcan0", "up"], check=True, timeout=30)
     wait_for(lambda: subprocess.run(
