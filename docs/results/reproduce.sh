@@ -11,6 +11,9 @@ torque-observer inject --scenario brake-release --log build/calib/brake-release.
 mkdir -p $R/calibration $R/calibration-worn
 torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor -o $R/config/calibrated.yaml --plots $R/calibration > $R/calibration/calibrate.txt 2>&1
 cat $R/calibration/calibrate.txt
+# the same run fitted with R0 instead of the factor, and with no radius term (fit figures only)
+torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius -o build/calib/calibrated-radius.yaml > $R/calibration/calibrate-radius.txt 2>&1
+torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv -o build/calib/calibrated-no-radius.yaml > $R/calibration/calibrate-no-radius.txt 2>&1
 torque-observer inject --scenario worn-front-tires --seed 12 --log build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv
 torque-observer calibrate build/calib/worn-front-tires.log --truth build/calib/worn-front-tires.csv --radius-factor -o $R/config/calibrated-worn.yaml --plots $R/calibration-worn > $R/calibration-worn/calibrate.txt 2>&1
 cat $R/calibration-worn/calibrate.txt
@@ -34,3 +37,16 @@ torque-observer evaluate nominal-braking --scenario-overlay $R/config/no-frame-j
 torque-observer evaluate --overlay $R/config/tuning.yaml -o $R/all-scenarios --no-plots
 # 9. the sweep: theta x noise x bus rate
 python tools/sweep.py -o $R/sweep --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml
+# 10. the speed/bias loop gain: 20, 30, 40 rad/s (default 10) in full acceleration
+for g in 20 30 40; do
+  torque-observer evaluate full-acceleration --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/speed-feedback-$g.yaml -o $R/speed-feedback-$g --no-plots
+done
+# 11. time profiles (when the errors happen): nominal stop, fwd launch, the launch with low_speed 1.5
+mkdir -p $R/profiles
+python $R/profile.py nominal-braking --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml > $R/profiles/nominal-braking.md
+python $R/profile.py full-acceleration --drivetrain fwd --until 3 --step 0.1 --from-speed 4 --mae-from 2.5 --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml > $R/profiles/launch-fwd.md
+python $R/profile.py full-acceleration --drivetrain fwd --until 3 --step 0.1 --from-speed 4 --mae-from 2.5 --overlay $R/config/tuning.yaml > $R/profiles/launch-fwd-preset.md
+python $R/profile.py full-acceleration --drivetrain fwd --until 3 --step 0.1 --from-speed 4 --low-speed 1.5 --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml > $R/profiles/launch-fwd-low-speed-1.5.md
+python $R/profile.py full-acceleration --drivetrain fwd --step 1 --from-speed 4 > $R/profiles/full-acceleration-fwd-seed-default.md
+python $R/profile.py full-acceleration --drivetrain fwd --until 3 --step 0.1 --overlay $R/config/calibrated-nominal.yaml --overlay $R/config/tuning.yaml > $R/profiles/launch-fwd-calibrated-nominal.md
+python $R/profile.py full-acceleration --drivetrain fwd --step 1 --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml > $R/profiles/full-acceleration-fwd.md

@@ -1,5 +1,5 @@
 # Observer configuration values tuned for the evaluation (docs/results.md says why); merge with
 #   torque-observer evaluate --overlay docs/results/config/tuning.yaml
 observer:
-  theta: 100.0     # 1/s: the sweep's best at 50-1000 Hz with the 48-tooth wheel (docs/results/sweep)
+  theta: 100.0     # 1/s: the sweep's best at 100-1000 Hz with the 48-tooth wheel (50 Hz: 200; docs/results/sweep)
   low_speed: 4.0   # m/s: below this the 48-tooth wheel's speed is too coarse for the slip (flag degraded)
