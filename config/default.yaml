@@ -17,7 +17,8 @@ observer:
   rate_hz: 100.0            # Hz, estimate output rate
   v_floor: 0.5              # m/s, slip denominator floor
   low_speed: 1.5            # m/s, estimates flagged degraded below
-  speed_feedback: 10.0      # rad/s, bandwidth of the vx / driven-axle force correction from free-rolling wheels
+  speed_feedback: 10.0      # rad/s, bandwidth of the vx / driven-axle force correction from free-rolling wheels (<= theta/5)
+  feedback_speed: 1.0       # m/s, free-rolling undriven wheels are a speed reference above this
   bias_decay: 0.3           # s, the driven-axle force bias fades with this outside free rolling
   traction_threshold: 30.0  # N m, driven-axle torque above which undriven wheels roll free
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer

@@ -429,9 +429,70 @@ def test_speed_is_carried_to_the_publishing_time(braking_1k):
         est = obs.update(run.t[k], run.omega[k], run.load[k])
         if run.t[k] >= 2.0:
             break
-    true_accel = np.gradient(braking_1k.vx, braking_1k.t)[int(round(est.t * 1000))]
+    true_accel = np.gradient(braking_1k.vx, braking_1k.t)[round(est.t * 1000)]
     assert est.accel == pytest.approx(true_accel, rel=0.01)
     later = np.interp(est.t + 0.007, braking_1k.t, braking_1k.vx)
     assert abs(est.speed_at(est.t + 0.007) - later) < 0.002
     assert est.speed_at(est.t - 1.0) == est.speed  # never backwards
     assert est.speed_at(est.t + 1.0, max_age=0.01) == pytest.approx(est.speed + 0.01 * est.accel)
+
+
+def test_fwd_speed_lost_by_a_law_that_saturates_too_early_is_recovered():
+    """A tyre law fitted on gentle braking only (mu <= 0.6) cannot give the launch's force: the
+    model's speed falls behind the car. Free-rolling rear wheels catch that: beyond any free
+    rolling slip the speed is re-anchored on them (and flagged degraded while torques settle),
+    and within it the PI loop's driven-axle bias supplies the missing force."""
+    truth = cfg_with("fwd")
+    run = simulate(truth, 2.0, 4.0, launch_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+    weak = Burckhardt(0.6, 23.99, 0.0)
+    cfg = dataclasses.replace(cfg_with("fwd"), tire=dataclasses.replace(BASE.tire, front=weak))
+    obs = Observer(cfg)
+    ests = [obs.update(run.t[k], run.omega[k], run.load[k]) for k in range(len(run.t))]
+    speed = np.array([e.speed for e in ests])
+    assert np.abs(speed - run.vx)[run.t > 1.0].max() < 0.2
+    tq = np.array([e.torque for e in ests])
+    late = run.t > 2.5
+    # the bias put the missing force on the driven wheels: their torques are right again
+    assert np.abs(tq[late, :2] - run.torque[late, :2]).mean() < 0.02 * np.abs(run.torque).max()
+    assert np.abs(tq[late, 2:]).max() < 20.0
+    # without the free-rolling reference (awd) the same law loses the speed for good
+    lost = Observer(dataclasses.replace(cfg, vehicle=dataclasses.replace(cfg.vehicle,
+                                                                         drivetrain="awd")))
+    sp_awd = np.array([lost.update(run.t[k], run.omega[k], run.load[k]).speed
+                       for k in range(len(run.t))])
+    fwd_err = np.abs(speed - run.vx)[late].max()
+    assert np.abs(sp_awd - run.vx)[late].max() > 3.0 * fwd_err
+
+
+def test_speed_feedback_must_stay_inside_the_observer_bandwidth():
+    import yaml
+
+    from torque_observer.config import parse_config
+    from torque_observer.errors import ConfigError
+
+    tree = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    tree["observer"].update(theta=100.0, speed_feedback=30.0)
+    with pytest.raises(ConfigError, match=r"observer.speed_feedback: must be <= theta / 5 = 20"):
+        parse_config(tree)
+
+
+def test_a_speed_lost_beyond_the_free_rolling_slip_is_re_anchored_and_flagged():
+    """However the model lost the speed (here: knocked 20 % off at 2 s), free-rolling rear wheels
+    give it back at once, flagged degraded while the torques settle."""
+    run = simulate(cfg_with("fwd"), 2.0, 4.0, launch_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+    obs = Observer(cfg_with("fwd"))
+    ests = []
+    for k in range(len(run.t)):
+        if abs(run.t[k] - 2.0) < 1e-9:
+            assert obs.state is not None
+            obs.state = obs.state._replace(vx=0.8 * obs.state.vx)
+        ests.append(obs.update(run.t[k], run.omega[k], run.load[k], False))
+    speed = np.array([e.speed for e in ests])
+    degraded = np.array([e.degraded for e in ests])
+    after = run.t >= 2.0 + 0.02
+    assert np.abs(speed - run.vx)[after].max() < 0.05  # re-anchored on the rear wheels
+    assert degraded[(run.t > 2.0) & (run.t < 2.05)].all()
+    assert not degraded[run.t > 2.2].any()
+    tq = np.array([e.torque for e in ests])
+    settled_ = run.t > 2.3
+    assert np.abs(tq - run.torque)[settled_].max() < 0.01 * np.abs(run.torque).max()

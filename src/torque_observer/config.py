@@ -193,6 +193,7 @@ class ObserverConfig:
     v_floor: float = 0.5  #: slip denominator floor [m/s] (keeps the model finite at standstill)
     low_speed: float = 1.5  #: below this |vx| [m/s] estimates are flagged degraded
     speed_feedback: float = 10.0  #: [rad/s] bandwidth of the correction from free-rolling wheels
+    feedback_speed: float = 1.0  #: [m/s] free-rolling wheels serve as speed reference above this
     bias_decay: float = 0.3  #: [s] time constant of the driven-axle force bias out of free rolling
     traction_threshold: float = 30.0  #: [N m] driven-axle torque that means the undriven roll free
     max_gap: float = 0.5  #: [s] a longer gap between samples re-initialises the observer
@@ -295,10 +296,16 @@ def _read_observer(r: Reader) -> ObserverConfig:
         v_floor=r.number("v_floor", d.v_floor, gt=0.01, le=10),
         low_speed=r.number("low_speed", d.low_speed, ge=0, le=50),
         speed_feedback=r.number("speed_feedback", d.speed_feedback, ge=0, le=200),
+        feedback_speed=r.number("feedback_speed", d.feedback_speed, gt=0, le=50),
         bias_decay=r.number("bias_decay", d.bias_decay, gt=0, le=1000),
         traction_threshold=r.number("traction_threshold", d.traction_threshold, ge=0),
         max_gap=r.number("max_gap", d.max_gap, gt=0, le=60),
     )
+    if o.speed_feedback > o.theta / 5.0:
+        # the speed loop reads the torque states: it must stay well inside their bandwidth
+        r.error(
+            "speed_feedback", f"must be <= theta / 5 = {o.theta / 5.0:g}, got {o.speed_feedback:g}"
+        )
     r.finish()
     return o
 

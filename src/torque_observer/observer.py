@@ -91,6 +91,7 @@ class Params:
     driven: tuple[bool, bool, bool, bool]
     undriven: tuple[bool, bool, bool, bool]
     speed_feedback: float  #: natural frequency of the speed/bias loop [rad/s]
+    feedback_speed: float  #: [m/s] free-rolling wheels are a speed reference above this
     bias_decay: float  #: time constant of the bias outside free rolling [s]
     n_driven: int
     traction_threshold: float
@@ -117,6 +118,7 @@ class Params:
             driven=v.driven,
             undriven=tuple(not d for d in v.driven),  # type: ignore[arg-type]
             speed_feedback=o.speed_feedback,
+            feedback_speed=o.feedback_speed,
             bias_decay=o.bias_decay,
             n_driven=sum(v.driven),
             traction_threshold=o.traction_threshold,
@@ -253,9 +255,9 @@ def _free_rolling(p: Params, s: State, brake: bool | None) -> tuple[bool, bool, 
             if p.driven[i]:
                 drive += p.inertia[i] * s.tau[i]
         traction = drive if s.vx >= 0.0 else -drive
-        free = traction > p.traction_threshold and abs(s.vx) > p.low_speed
+        free = traction > p.traction_threshold
     else:
-        free = not brake and abs(s.vx) > p.low_speed
+        free = not brake
     return p.undriven if free else _NONE_FREE
 
 
@@ -310,14 +312,27 @@ def step(
     n = 0
     err = 0.0
     vx0 = s.vx
-    if free is not _NONE_FREE and p.speed_feedback > 0.0 and abs(vx0) > p.low_speed:
-        for i in range(4):
-            # only a wheel that does roll (small slip, on the steep part of the law) says
-            # anything about the speed: not one the sensor reads 0 on, nor a spinning one
-            if free[i] and s.dfdv[i] < -_MIN_DFDV and abs(wr[i] - vx0) < _FREE_SLIP * abs(vx0):
-                # phantom torque = Rl dF/dvx * (vx error)
-                err += inertia[i] * s.tau[i] / (rl[i] * s.dfdv[i])
-                n += 1
+    t_init = s.t_init
+    anchored = False
+    if free is not _NONE_FREE and p.speed_feedback > 0.0:
+        # the free wheels' surface speeds; a wheel the sensor reads (near) 0 on says nothing
+        ref = [wr[i] for i in range(4) if free[i] and abs(wr[i]) > 0.5 * p.feedback_speed]
+        vref = sum(ref) / len(ref) if ref else 0.0
+        if abs(vref) > p.feedback_speed and max(ref) - min(ref) < _FREE_SLIP * abs(vref):
+            if abs(vref - vx0) > _FREE_SLIP * abs(vref):
+                # farther off than any free-rolling slip: the model lost the speed (a launch on
+                # a law that saturates too early, say). Take the wheels' speed, restart the bias
+                # and say so (degraded while the torques settle again).
+                vx0, t_init, anchored = vref, t, True
+            else:
+                for i in range(4):
+                    # a wheel on the steep part of the law, rolling within the slip bound
+                    if free[i] and s.dfdv[i] < -_MIN_DFDV and abs(wr[i] - vref) < _FREE_SLIP * abs(
+                        vref
+                    ):
+                        # phantom torque = Rl dF/dvx * (vx error)
+                        err += inertia[i] * s.tau[i] / (rl[i] * s.dfdv[i])
+                        n += 1
     if n:
         err /= n
         wn = p.speed_feedback
@@ -325,7 +340,7 @@ def step(
         bias = s.bias - h * wn * wn * p.mass * err
     else:
         corr = 0.0
-        bias = s.bias * math.exp(-h / p.bias_decay) if s.bias else 0.0
+        bias = 0.0 if anchored or not s.bias else s.bias * math.exp(-h / p.bias_decay)
     share = bias / p.n_driven
 
     # Implicit theta-method vehicle speed (eq. 10/11 chassis row), solved by Newton. Each
@@ -336,8 +351,10 @@ def step(
     a0 = (f0[0] + f0[1] + f0[2] + f0[3] - drag_k * s.vx * abs(s.vx)) / mass
     stiff = -(d0[0] + d0[1] + d0[2] + d0[3]) * h / mass
     alpha = max(0.5, 1.0 - 1.0 / stiff) if stiff > 0.0 else 0.5
-    vx = s.vx + h * (a0 + corr)
-    rhs0 = s.vx + h * ((1.0 - alpha) * a0 + corr)
+    if anchored:  # the old forces belong to the lost speed: a backward-Euler step from vref
+        alpha, a0 = 1.0, 0.0
+    vx = vx0 + h * (a0 + corr)
+    rhs0 = vx0 + h * ((1.0 - alpha) * a0 + corr)
     forces = [0.0] * 4
     dfdvs = [0.0] * 4
     c1s, c2s, c3s = p.c1, p.c2, p.c3
@@ -402,7 +419,7 @@ def step(
         tuple(us),  # type: ignore[arg-type]
         tuple(forces),  # type: ignore[arg-type]
         tuple(dfdvs),  # type: ignore[arg-type]
-        s.t_init,
+        t_init,
         bias,
     )
     return new, free
