@@ -187,7 +187,9 @@ def test_realtime_on_vcan_adds_little_to_the_replay(braking: Braking) -> None:
     tick would otherwise count as observer error (the consumer-view figures are recorded too).
     """
     v, r = braking.vcan_at_sample, braking.replay
-    assert v.n_established >= 0.5 * r.n_established, braking.figures
+    # enough samples for a mean; not a share of the replay's: a starved guest sends fewer
+    # estimate frames per second (the rate is recorded as speed_frames_per_s)
+    assert v.n_established >= 50, braking.figures
     for w, (vw, rw) in zip(("FL", "FR", "RL", "RR"), zip(v.wheels, r.wheels, strict=True),
                            strict=True):
         assert vw.torque_pct <= rw.torque_pct + ADDED_PCT, f"{w}: {braking.figures}"
