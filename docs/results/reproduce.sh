@@ -37,10 +37,17 @@ torque-observer evaluate nominal-braking --scenario-overlay $R/config/no-frame-j
 torque-observer evaluate --overlay $R/config/tuning.yaml -o $R/all-scenarios --no-plots
 # 9. the sweep: theta x noise x bus rate
 python tools/sweep.py -o $R/sweep --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml
-# 10. the speed/bias loop gain: 20, 30, 40 rad/s (default 10) in full acceleration
-for g in 20 30 40; do
+# 10. the speed/bias loop gain (default 10 rad/s; must be <= theta/5 since 57de684): 15 and 20
+#     (the bound) at the tuning's theta 100, 40 at theta 200 (its bound; theta 200 at 10 for reference); 30 at theta 100 is refused
+for g in 15 20; do
   torque-observer evaluate full-acceleration --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/speed-feedback-$g.yaml -o $R/speed-feedback-$g --no-plots
 done
+torque-observer evaluate full-acceleration --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/speed-feedback-40-theta-200.yaml -o $R/speed-feedback-40-theta-200 --no-plots
+torque-observer evaluate full-acceleration --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/theta-200.yaml -o $R/theta-200 --no-plots
+if torque-observer evaluate full-acceleration --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/speed-feedback-30.yaml -o build/speed-feedback-30 --no-plots > $R/config/speed-feedback-30-error.txt 2>&1; then
+  echo "speed_feedback 30 at theta 100 was accepted: expected a configuration error" >&2; exit 1
+fi
+cat $R/config/speed-feedback-30-error.txt
 # 11. time profiles (when the errors happen): nominal stop, fwd launch, the launch with low_speed 1.5
 mkdir -p $R/profiles
 python $R/profile.py nominal-braking --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml > $R/profiles/nominal-braking.md

@@ -1,3 +1,0 @@
-# observer speed/bias loop gain for the stability check in docs/results.md (default 10 rad/s)
-observer:
-  speed_feedback: 40.0
