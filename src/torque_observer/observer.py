@@ -319,12 +319,14 @@ def step(
         ref = [wr[i] for i in range(4) if free[i] and abs(wr[i]) > 0.5 * p.feedback_speed]
         vref = sum(ref) / len(ref) if ref else 0.0
         if abs(vref) > p.feedback_speed and max(ref) - min(ref) < _FREE_SLIP * abs(vref):
-            if abs(vref - vx0) > _FREE_SLIP * abs(vref):
-                # farther off than any free-rolling slip: the model lost the speed (a launch on
-                # a law that saturates too early, say). Take the wheels' speed, restart the bias
-                # and say so (degraded while the torques settle again).
+            ahead = (vref - vx0) if vref > 0.0 else (vx0 - vref)
+            if ahead > _FREE_SLIP * abs(vref):
+                # Undriven wheels cannot run ahead of the car: the model lost the speed (a launch
+                # on a law that saturates too early, say). Take the wheels' speed, restart the
+                # bias and say so (degraded while the torques settle again). Wheels that lag the
+                # model's speed prove nothing (they may be braking, or recovering from a lock).
                 vx0, t_init, anchored = vref, t, True
-            else:
+            elif -ahead <= _FREE_SLIP * abs(vref):
                 for i in range(4):
                     # a wheel on the steep part of the law, rolling within the slip bound
                     if free[i] and s.dfdv[i] < -_MIN_DFDV and abs(wr[i] - vref) < _FREE_SLIP * abs(
