@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/torque-observer demo
+	$(VENV)/bin/torque-observer demo --config config/simulated-car.yaml
 
 test: test-host test-vm test-systemd
 

@@ -104,3 +104,27 @@ def test_check_config_cli(tmp_path: Path, capsys):
     (tmp_path / "broken.yaml").write_text("vehicle: [\n")
     assert main(["check-config", str(tmp_path / "broken.yaml")]) == 1
     assert "not valid YAML" in capsys.readouterr().err
+
+
+def test_every_shipped_configuration_loads():
+    from torque_observer.config import load_config
+
+    files = sorted(DEFAULT_CONFIG.parent.glob("*.yaml"))
+    assert len(files) >= 2
+    for f in files:
+        cfg = load_config(f)
+        assert cfg.observer.speed_feedback <= cfg.observer.theta / 5
+
+
+def test_the_simulated_car_is_the_default_car_with_the_calibration_and_tuning():
+    sim = load_config(DEFAULT_CONFIG.parent / "simulated-car.yaml")
+    base = load_config(DEFAULT_CONFIG)
+    root = DEFAULT_CONFIG.parents[1] / "docs" / "results" / "config"
+    cal = yaml.safe_load((root / "calibrated.yaml").read_text())
+    tun = yaml.safe_load((root / "tuning.yaml").read_text())
+    assert sim.tire.front == Burckhardt(**cal["tire"]["front"])
+    assert sim.tire.rear == Burckhardt(**cal["tire"]["rear"])
+    assert sim.vehicle.rolling_radius_factor == cal["vehicle"]["rolling_radius_factor"]
+    assert sim.observer.theta == tun["observer"]["theta"]
+    assert sim.observer.low_speed == tun["observer"]["low_speed"]
+    assert sim.vehicle.mass == base.vehicle.mass and sim.can == base.can

@@ -1,0 +1,59 @@
+# The simulator's car (torque_observer.sim defaults) as a user would configure it after
+# calibrating on a run with known torques: config/default.yaml, with the tyre law and the
+# rolling-radius factor fitted by `torque-observer calibrate` on the brake-release scenario
+# (docs/results/config/calibrated.yaml) and the evaluation's tuning (docs/results/config/tuning.yaml).
+# Used by `make demo`. Regenerate both with docs/results/reproduce.sh.
+# torque-observer: a typical front-driven passenger car (REFERENCE.md s.2 ranges). SI units.
+vehicle:
+  mass: 1400.0              # kg, with driver
+  wheel_inertia: 1.2        # kg m^2, one number or [FL, FR, RL, RR]
+  free_radius: 0.31         # m, unloaded tyre radius R0
+  vertical_stiffness: 200000.0  # N/m, tyre vertical stiffness kz
+  drivetrain: fwd           # awd | fwd | rwd: which wheels the engine can drive
+  drag_area: 0.65           # m^2, Cd*A (0 = neglect drag, as the seed does)
+  air_density: 1.2          # kg/m^3
+  rolling_resistance: 0.012 # f_r (0 = neglect, as the seed does)
+  rolling_radius_factor: 0.3368  # fitted (the seed's 0.28 after Ellis)
+
+tire:                       # fitted by torque-observer calibrate on the simulator's brake-release run
+  front: {c1: 2.33463, c2: 9.7833, c3: 0.51088}
+  rear: {c1: 1.45763, c2: 14.1538, c3: 0.51359}
+
+observer:
+  theta: 100.0              # 1/s, the sweep's best with the 48-tooth wheel (docs/results.md)
+  rate_hz: 100.0            # Hz, estimate output rate
+  v_floor: 0.5              # m/s, slip denominator floor
+  low_speed: 4.0            # m/s, below this one sensor reading spans a tooth: degraded
+  speed_feedback: 10.0      # rad/s, bandwidth of the vx / driven-axle force correction from free-rolling wheels (<= theta/5)
+  feedback_speed: 1.0       # m/s, free-rolling undriven wheels are a speed reference above this
+  bias_decay: 0.3           # s, the driven-axle force bias fades with this outside free rolling
+  traction_threshold: 30.0  # N m, driven-axle torque above which undriven wheels roll free
+  max_gap: 0.5              # s, longer sample gaps re-initialise the observer
+
+can:                        # the daemon: bus, DBC files, signal mapping (docs/daemon.md)
+  interface: socketcan      # python-can interface, passed explicitly to can.Bus; -i overrides
+  channel: vcan0            # -c overrides
+  # dbc: my_car.dbc         # input DBC, relative to this file (default: the project's dbc/torque_observer.dbc)
+  # output_dbc: ...         # DBC of the estimate frames (default: the project's)
+  receive_filters: auto     # kernel ID filters: auto (= on for socketcan), true, false
+  send: true                # false = listen only
+  dejitter: true            # wheel-speed sample times on the sender's periodic grid, not raw receive times
+  inputs:
+    wheel_speeds:
+      message: WheelSpeeds
+      signals: [WheelSpeed_FL, WheelSpeed_FR, WheelSpeed_RL, WheelSpeed_RR]
+      unit: rad/s           # rad/s | rpm | km/h | m/s (km/h, m/s: divided by radius, default vehicle.free_radius)
+      timeout_cycles: 5     # stale after 5 x GenMsgCycleTime without a frame (cycle_time: s overrides the DBC)
+      e2e: false            # check the AUTOSAR E2E Profile 2 CRC and counter (e2e_data_id, e2e_max_delta)
+    wheel_loads:
+      message: WheelLoads
+      signals: [WheelLoad_FL, WheelLoad_FR, WheelLoad_RL, WheelLoad_RR]
+      unit: N               # N | kN | kg
+      timeout_cycles: 5
+      e2e: false
+    brake:                  # optional: "brake: null" when the car has no brake signal
+      message: BrakeStatus
+      signal: BrakePedalActive
+      threshold: 0.5        # pressed when the value exceeds this (e.g. a pressure in bar)
+      timeout_cycles: 5
+      e2e: false
