@@ -164,3 +164,19 @@ def test_injector_frames_pass_input_e2e_checks(db, traffic):
         core.on_frame(m, m.timestamp)
     assert core.loads.accepted > 700 and core.brake is not None and core.brake.accepted > 350
     assert core.stats.e2e_errors == 0
+
+
+def test_calibrated_car_through_replay_is_close_to_the_issue_target(db, traffic):
+    """With the tyre law calibrated on another scenario (config/simulated-car.yaml: the seed's
+    own workflow), the replayed nominal braking comes close to the issue's 1 % (measured
+    1.1-1.4 %, limited by the toothed wheel's pitch-error noise): guard it at 2 %, and the speed
+    well inside 0.1 m/s. The uncalibrated default is at 8-18 % (test above)."""
+    from torque_observer.config import DEFAULT_CONFIG, load_config
+
+    cfg = load_config(DEFAULT_CONFIG.parent / "simulated-car.yaml")
+    out: list[can.Message] = []
+    run_replay(cfg, traffic.messages, out.append)
+    e = errors_vs_truth(rows_to_ticks(decode_estimates(db, out)), traffic.truth)
+    for w in WHEELS:
+        assert e[f"torque_pct_{w}"] < 2.0, report("calibrated replay", e)
+    assert e["speed_mae"] < 0.05, report("calibrated replay", e)
