@@ -29,6 +29,8 @@ observer:
   bias_decay: 0.3           # s, the driven-axle force bias fades with this outside free rolling
   traction_threshold: 30.0  # N m, driven-axle torque above which undriven wheels roll free
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer
+  smoothing: 0.05           # s, output smoother time constant (0 = off; docs/results.md)
+  smoothing_band: 20.0      # N m, the smoothed torque stays within this of the observer's own
 
 can:                        # the daemon: bus, DBC files, signal mapping (docs/daemon.md)
   interface: socketcan      # python-can interface, passed explicitly to can.Bus; -i overrides

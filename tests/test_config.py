@@ -127,4 +127,6 @@ def test_the_simulated_car_is_the_default_car_with_the_calibration_and_tuning():
     assert sim.vehicle.rolling_radius_factor == cal["vehicle"]["rolling_radius_factor"]
     assert sim.observer.theta == tun["observer"]["theta"]
     assert sim.observer.low_speed == tun["observer"]["low_speed"]
+    assert sim.observer.smoothing == tun["observer"]["smoothing"] > 0
+    assert sim.observer.smoothing_band == tun["observer"]["smoothing_band"]
     assert sim.vehicle.mass == base.vehicle.mass and sim.can == base.can

@@ -496,3 +496,78 @@ def test_a_speed_lost_beyond_the_free_rolling_slip_is_re_anchored_and_flagged():
     tq = np.array([e.torque for e in ests])
     settled_ = run.t > 2.3
     assert np.abs(tq - run.torque)[settled_].max() < 0.01 * np.abs(run.torque).max()
+
+
+# ------------------------------------------------------------------------- output smoother
+
+
+def smoothed(cfg: Config, smoothing: float, band: float = 20.0, theta: float = 100.0) -> Config:
+    return dataclasses.replace(cfg, observer=dataclasses.replace(
+        cfg.observer, theta=theta, smoothing=smoothing, smoothing_band=band))
+
+
+def test_smoother_off_by_default_and_bit_identical_when_off(steps_100):
+    assert BASE.observer.smoothing == 0.0
+    a = run_observer(Observer(cfg_with()), steps_100)
+    b = run_observer(Observer(smoothed(cfg_with(), 0.0, theta=700.0)), steps_100)
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x, y)
+
+
+def test_smoother_lowers_the_tone_wheel_noise_in_steady_braking(braking_1k):
+    """Twin truth with a per-wheel periodic 'pitch-error' pattern plus white noise on the
+    wheel speeds (as the simulator's 48-tooth wheel gives): the smoothed torques are closer to
+    the twin's truth than the raw ones once braking is established, by a clear margin."""
+    run = subsample(braking_1k, 10)
+    rng = np.random.default_rng(3)
+    angle = np.cumsum(run.omega, axis=0) * 0.01
+    pattern = 0.05 * np.sin(angle * 7.0 + rng.uniform(0, 6.3, 4))
+    pattern += rng.normal(0, 0.03, run.omega.shape)
+    noisy = TwinRun(run.t, run.omega + pattern, run.load, run.torque, run.force, run.vx)
+    mask = settled(run.t, [(0.5, 0.8)], settle=0.2)
+    errs = []
+    for sm in (0.0, 0.05):
+        tq, _, _, deg = run_observer(Observer(smoothed(cfg_with(), sm)), noisy)
+        m = mask & ~deg
+        errs.append(np.abs(tq - run.torque)[m].mean(axis=0))
+    raw, smooth = errs
+    assert np.all(smooth < 0.8 * raw), (raw, smooth)
+
+
+def test_smoother_never_lags_the_observer_by_more_than_its_band(steps_100):
+    """Brake steps both ways: the smoothed torque stays within the band of the raw one (forces
+    within band / R0), so a real step reaches the output at once, less at most the band."""
+    band = 15.0
+    raw = run_observer(Observer(smoothed(cfg_with(), 0.0)), steps_100)
+    sm = run_observer(Observer(smoothed(cfg_with(), 0.2, band)), steps_100)
+    assert np.abs(sm[0] - raw[0]).max() <= band + 1e-9
+    assert np.abs(sm[1] - raw[1]).max() <= band / BASE.vehicle.free_radius + 1e-6
+    assert np.abs(sm[0] - raw[0]).max() > 0.5 * band  # it does smooth (and hits the band)
+    assert np.array_equal(sm[2], raw[2])  # the speed is not smoothed
+
+
+def test_smoother_passes_degraded_and_reset_estimates_through():
+    from torque_observer.observer import Estimate, Params, smooth_output
+
+    p = Params.from_config(smoothed(cfg_with(), 0.1))
+    prev = Estimate(0.0, (100.0,) * 4, (300.0,) * 4, 20.0, False, False, 0)
+    new = Estimate(0.01, (110.0,) * 4, (330.0,) * 4, 20.0, False, False, 0)
+    out = smooth_output(p, prev, new)
+    a = 0.01 / 0.11
+    assert out.torque == pytest.approx((100.0 + a * 10.0,) * 4)
+    assert out.force == pytest.approx((300.0 + a * 30.0,) * 4)
+    for passthrough in (new._replace(degraded=True), new._replace(reset=True)):
+        assert smooth_output(p, prev, passthrough) is passthrough
+    assert smooth_output(p, prev._replace(degraded=True), new) is new
+    assert smooth_output(p, None, new) is new
+    assert smooth_output(p, new, prev) is prev  # not later: nothing to smooth over
+
+
+def test_smoothing_config_is_validated():
+    from torque_observer.config import parse_config
+    from torque_observer.errors import ConfigError
+
+    with pytest.raises(ConfigError) as ei:
+        parse_config({"observer": {"smoothing": -0.1, "smoothing_band": 0}}, "x.yaml")
+    text = str(ei.value)
+    assert "observer.smoothing" in text and "observer.smoothing_band" in text

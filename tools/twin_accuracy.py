@@ -20,10 +20,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from twin import ramp, run_observer, simulate  # noqa: E402
-
 from torque_observer import Observer, load_config  # noqa: E402
 from torque_observer.config import DEFAULT_CONFIG  # noqa: E402
+from twin import ramp, run_observer, simulate  # noqa: E402
 
 
 def main() -> int:

@@ -97,6 +97,8 @@ class Params:
     traction_threshold: float
     max_gap: float
     settle_time: float  #: [s] flagged degraded for this long after an initialisation
+    smoothing: float = 0.0  #: [s] time constant of the output smoother (0: off)
+    smoothing_band: float = 20.0  #: [N m] largest lag of a smoothed torque behind the raw one
 
     @classmethod
     def from_config(cls, cfg: Config) -> Params:
@@ -124,6 +126,8 @@ class Params:
             traction_threshold=o.traction_threshold,
             max_gap=o.max_gap,
             settle_time=max(10.0 / o.theta, 0.05),
+            smoothing=o.smoothing,
+            smoothing_band=o.smoothing_band,
         )
 
 
@@ -474,6 +478,45 @@ def output(
     return Estimate(s.t, tuple(torque), f, s.vx, degraded, reset, resets, free, accel)  # type: ignore[arg-type]
 
 
+def smooth_output(p: Params, prev: Estimate | None, est: Estimate) -> Estimate:
+    """The output smoother: torques and forces low-passed, never further than a band from raw.
+
+    Per wheel, ``y += h / (smoothing + h) * (x - y)`` (first order, time constant ``smoothing``),
+    then ``y`` is pulled back to within ``smoothing_band`` [N m] of the observer's raw torque ``x``
+    (forces: within ``smoothing_band / R0`` [N]). In established phases the raw estimate only
+    wanders by its noise (mostly the tone wheel's pitch error, seen through the tyre slope), which
+    stays inside the band, so the output is the low-passed value; a real change in torque leaves
+    the band at once and the output follows it with a lag of at most the band. Degraded, reset or
+    first estimates pass through unchanged (and restart the smoother).
+    """
+    if (
+        p.smoothing <= 0.0
+        or prev is None
+        or est.reset
+        or est.degraded
+        or prev.degraded
+        or est.t <= prev.t
+    ):
+        return est
+    h = est.t - prev.t
+    a = h / (p.smoothing + h)
+    band_t = p.smoothing_band
+    band_f = band_t / p.r0
+    torque = [0.0, 0.0, 0.0, 0.0]
+    force = [0.0, 0.0, 0.0, 0.0]
+    for i in range(4):
+        x = est.torque[i]
+        y = prev.torque[i] + a * (x - prev.torque[i])
+        torque[i] = x - band_t if y < x - band_t else x + band_t if y > x + band_t else y
+        x = est.force[i]
+        y = prev.force[i] + a * (x - prev.force[i])
+        force[i] = x - band_f if y < x - band_f else x + band_f if y > x + band_f else y
+    return est._replace(
+        torque=(torque[0], torque[1], torque[2], torque[3]),
+        force=(force[0], force[1], force[2], force[3]),
+    )
+
+
 def _check4(name: str, values: Sequence[float]) -> Vec4:
     if len(values) != 4:
         raise ValueError(f"{name} needs 4 values (FL, FR, RL, RR), got {len(values)}")
@@ -545,6 +588,8 @@ class Observer:
                     raise ArithmeticError("observer initialisation is not finite")
         self.state = s
         est = output(p, s, reset, self.resets, free)
+        if p.smoothing > 0.0:
+            est = smooth_output(p, self._last, est)
         self._last = est
         return est
 

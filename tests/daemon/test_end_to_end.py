@@ -130,10 +130,45 @@ def test_replay_of_the_injectors_log_file_same_figures_byte_identical(tmp_path, 
         assert e[k] == pytest.approx(replayed[k], abs=0.02), k
 
 
-@pytest.mark.xfail(reason="observer/simulator pair: default Burckhardt dry-asphalt law vs the "
+@pytest.fixture(scope="module")
+def calibrated():
+    """config/simulated-car.yaml: the default car with the tyre law calibrated on *another*
+    scenario (brake-release, the seed's own workflow) and the evaluation tuning (theta 100,
+    output smoother)."""
+    from torque_observer.config import DEFAULT_CONFIG, load_config
+
+    return load_config(DEFAULT_CONFIG.parent / "simulated-car.yaml")
+
+
+@pytest.fixture(scope="module")
+def replayed_calibrated(calibrated, db, traffic):
+    out: list[can.Message] = []
+    run_replay(calibrated, traffic.messages, out.append)
+    return errors_vs_truth(rows_to_ticks(decode_estimates(db, out)), traffic.truth)
+
+
+@pytest.fixture(scope="module")
+def live_calibrated(calibrated, traffic):
+    run = run_live(calibrated, traffic, channel="to-test-e2e-live-calibrated")
+    return run, errors_vs_truth(run.ticks, traffic.truth)
+
+
+@pytest.mark.parametrize("path", ["replay", "live"])
+def test_issue_target_torque_within_1_percent_of_peak_and_speed_0_1(
+        path, replayed_calibrated, live_calibrated):
+    """The issue's figures with the calibrated car: every wheel's torque MAE once braking is
+    established <= 1 % of its peak, speed MAE <= 0.1 m/s, decoded from the output frames."""
+    e = live_calibrated[1] if path == "live" else replayed_calibrated
+    for w in WHEELS:
+        assert e[f"torque_pct_{w}"] <= 1.0, report(path, e)
+    assert e["speed_mae"] <= 0.1 and e["speed_max"] <= 0.1, report(path, e)
+
+
+@pytest.mark.xfail(reason="observer/simulator pair: the default Burckhardt dry-asphalt law vs the "
                    "simulator's Magic Formula tyres biases torques by 8-9 % (front) and 16-18 % "
-                   "(rear) of peak, in the ideal path too; see docs/daemon.md", strict=False)
-def test_issue_target_torque_within_1_percent_of_peak(live):
+                   "(rear) of peak, in the ideal path too; calibration (above) removes it; see "
+                   "docs/daemon.md", strict=False)
+def test_uncalibrated_default_torque_within_1_percent_of_peak(live):
     _, e = live
     assert e["torque_pct"] <= 1.0, report("live", e)
 
@@ -146,10 +181,12 @@ def test_demo_ends_by_itself_and_prints_estimates_beside_truth(capsys):
     assert "summary" in out and "speed error" in out and "torque RR" in out
 
 
-def test_print_figures(live, replayed, ideal):
+def test_print_figures(live, replayed, ideal, replayed_calibrated, live_calibrated):
     """``pytest -s -k print_figures tests/daemon`` shows the figures docs/daemon.md quotes."""
     run, e = live
-    for name, fig in (("ideal", ideal), ("replay", replayed), ("live", e)):
+    for name, fig in (("ideal", ideal), ("replay", replayed), ("live", e),
+                      ("calibrated replay", replayed_calibrated),
+                      ("calibrated live", live_calibrated[1])):
         print("\n" + report(name, fig) + f", speed max {fig['speed_max']:.3f} m/s")
     print(f"live: {len(run.ticks)} ticks, {run.overruns} overruns, injector late frames "
           f"{run.injector.late}, mean send error {run.injector.mean_error * 1e3:.3f} ms")
@@ -165,18 +202,3 @@ def test_injector_frames_pass_input_e2e_checks(db, traffic):
     assert core.loads.accepted > 700 and core.brake is not None and core.brake.accepted > 350
     assert core.stats.e2e_errors == 0
 
-
-def test_calibrated_car_through_replay_is_close_to_the_issue_target(db, traffic):
-    """With the tyre law calibrated on another scenario (config/simulated-car.yaml: the seed's
-    own workflow), the replayed nominal braking comes close to the issue's 1 % (measured
-    1.1-1.4 %, limited by the toothed wheel's pitch-error noise): guard it at 2 %, and the speed
-    well inside 0.1 m/s. The uncalibrated default is at 8-18 % (test above)."""
-    from torque_observer.config import DEFAULT_CONFIG, load_config
-
-    cfg = load_config(DEFAULT_CONFIG.parent / "simulated-car.yaml")
-    out: list[can.Message] = []
-    run_replay(cfg, traffic.messages, out.append)
-    e = errors_vs_truth(rows_to_ticks(decode_estimates(db, out)), traffic.truth)
-    for w in WHEELS:
-        assert e[f"torque_pct_{w}"] < 2.0, report("calibrated replay", e)
-    assert e["speed_mae"] < 0.05, report("calibrated replay", e)

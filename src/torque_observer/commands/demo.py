@@ -33,7 +33,8 @@ from ..errors import BusError
 from ..runtime import Core, Runtime, install_signal_handlers, restore_signal_handlers
 
 #: Torque errors are averaged where the truth |torque| of that wheel is at least this share of its
-#: peak (braking established), over valid, non-degraded estimates.
+#: peak (braking established), over valid, non-degraded estimates outside the torque transients
+#: (:func:`torque_observer.evaluate.transient_mask`: the end of the pedal ramp is not established).
 ESTABLISHED = 0.9
 
 
@@ -147,6 +148,8 @@ def errors_vs_truth(ticks: list[tuple[float, Published]], truth: dict[str, np.nd
     ``torque_pct_<W>`` (of that wheel's peak) once braking is established (:data:`ESTABLISHED`);
     ``torque_pct`` the worst wheel, ``torque_pct_of_peak`` the worst MAE over the overall peak.
     """
+    from ..evaluate import transient_mask
+
     t = np.array([ts for ts, _ in ticks])
     ok = np.array([p.valid and not p.degraded for _, p in ticks])
     out: dict[str, float] = {"valid": float(np.mean([p.valid for _, p in ticks])) if ticks else 0}
@@ -157,11 +160,13 @@ def errors_vs_truth(ticks: list[tuple[float, Published]], truth: dict[str, np.nd
     out["speed_mae"] = float(np.mean(np.abs(sp - vx)[ok]))
     out["speed_max"] = float(np.max(np.abs(sp - vx)[ok]))
     overall = max(float(np.max(np.abs(truth[f"torque_{w}"]))) for w in WHEELS)
+    steady = ok & ~transient_mask(
+        t, truth["time"], np.column_stack([truth[f"torque_{w}"] for w in WHEELS]))
     worst, worst_abs = 0.0, 0.0
     for i, w in enumerate(WHEELS):
         tt = np.interp(t, truth["time"], truth[f"torque_{w}"])
         peak = float(np.max(np.abs(truth[f"torque_{w}"])))
-        est = ok & (np.abs(tt) >= ESTABLISHED * peak) if peak > 0 else ok & False
+        est = steady & (np.abs(tt) >= ESTABLISHED * peak) if peak > 0 else ok & False
         if not est.any():
             continue
         tq = np.array([p.torque[i] for _, p in ticks])
