@@ -546,21 +546,32 @@ def test_smoother_never_lags_the_observer_by_more_than_its_band(steps_100):
     assert np.array_equal(sm[2], raw[2])  # the speed is not smoothed
 
 
-def test_smoother_passes_degraded_and_reset_estimates_through():
-    from torque_observer.observer import Estimate, Params, smooth_output
+def test_smoother_step_restarts_and_low_passes():
+    from torque_observer.observer import Params, Smoothed, initial_state, smooth
 
     p = Params.from_config(smoothed(cfg_with(), 0.1))
-    prev = Estimate(0.0, (100.0,) * 4, (300.0,) * 4, 20.0, False, False, 0)
-    new = Estimate(0.01, (110.0,) * 4, (330.0,) * 4, 20.0, False, False, 0)
-    out = smooth_output(p, prev, new)
+    s0 = initial_state(p, 0.0, (80.0,) * 4, (4000.0,) * 4)
+    iw = p.inertia
+    s = s0._replace(t=0.01, tau=tuple(110.0 / iw[i] for i in range(4)), force=(330.0,) * 4)
+    prev = Smoothed(0.0, (100.0,) * 4, (300.0,) * 4)
+    out = smooth(p, prev, s, False)
     a = 0.01 / 0.11
     assert out.torque == pytest.approx((100.0 + a * 10.0,) * 4)
     assert out.force == pytest.approx((300.0 + a * 30.0,) * 4)
-    for passthrough in (new._replace(degraded=True), new._replace(reset=True)):
-        assert smooth_output(p, prev, passthrough) is passthrough
-    assert smooth_output(p, prev._replace(degraded=True), new) is new
-    assert smooth_output(p, None, new) is new
-    assert smooth_output(p, new, prev) is prev  # not later: nothing to smooth over
+    raw = ((110.0,) * 4, (330.0,) * 4)
+    for restarted in (smooth(p, prev, s, True), smooth(p, None, s, False),
+                      smooth(p, prev._replace(t=0.02), s, False)):
+        assert restarted.torque == pytest.approx(raw[0]) and restarted.force == raw[1]
+
+
+def test_smoother_leaves_degraded_estimates_raw():
+    """Below low_speed (degraded) the smoothed and the unsmoothed observers agree exactly."""
+    rng = np.random.default_rng(5)
+    a, b = Observer(smoothed(cfg_with(), 0.1)), Observer(smoothed(cfg_with(), 0.0))
+    for k in range(200):
+        om = tuple(3.0 + rng.normal(0, 0.2, 4))  # ~0.9 m/s: below low_speed
+        ea, eb = a.update(0.01 * k, om, (4000.0,) * 4), b.update(0.01 * k, om, (4000.0,) * 4)
+        assert ea.degraded and ea.torque == eb.torque and ea.force == eb.force
 
 
 def test_smoothing_config_is_validated():

@@ -459,12 +459,38 @@ def _finite(s: State) -> bool:
     )
 
 
+class Smoothed(NamedTuple):
+    """State of the output smoother: the smoothed torques [N m] (before the undriven clip) and
+    forces [N] at time ``t`` [s]."""
+
+    t: float
+    torque: Vec4
+    force: Vec4
+
+
+def raw_torques(p: Params, s: State) -> Vec4:
+    """The observer's torques ``Iw tau`` [N m], before any clip or smoothing."""
+    iw, tau = p.inertia, s.tau
+    return (iw[0] * tau[0], iw[1] * tau[1], iw[2] * tau[2], iw[3] * tau[3])
+
+
 def output(
-    p: Params, s: State, reset: bool, resets: int, free: tuple[bool, bool, bool, bool]
+    p: Params,
+    s: State,
+    reset: bool,
+    resets: int,
+    free: tuple[bool, bool, bool, bool],
+    smoothed: Smoothed | None = None,
 ) -> Estimate:
-    """The estimate of state ``s``: undriven wheels' torques clipped to braking only."""
-    iw, tau, om = p.inertia, s.tau, s.omega
-    torque = [iw[0] * tau[0], iw[1] * tau[1], iw[2] * tau[2], iw[3] * tau[3]]
+    """The estimate of state ``s`` (torques and forces from ``smoothed`` when given): undriven
+    wheels' torques clipped to braking only."""
+    om = s.omega
+    if smoothed is None:
+        torque = list(raw_torques(p, s))
+        f = s.force
+    else:
+        torque = list(smoothed.torque)
+        f = smoothed.force
     if p.n_driven < 4:
         for i in range(4):
             # An undriven wheel's torque can only oppose its rotation.
@@ -472,13 +498,18 @@ def output(
                 (om[i] > 1e-3 and torque[i] > 0.0) or (om[i] < -1e-3 and torque[i] < 0.0)
             ):
                 torque[i] = 0.0
-    degraded = abs(s.vx) < p.low_speed or (s.t - s.t_init) < p.settle_time
-    f = s.force
-    accel = (f[0] + f[1] + f[2] + f[3] - p.drag_k * s.vx * abs(s.vx)) / p.mass
+    degraded = is_degraded(p, s)
+    fs = s.force
+    accel = (fs[0] + fs[1] + fs[2] + fs[3] - p.drag_k * s.vx * abs(s.vx)) / p.mass
     return Estimate(s.t, tuple(torque), f, s.vx, degraded, reset, resets, free, accel)  # type: ignore[arg-type]
 
 
-def smooth_output(p: Params, prev: Estimate | None, est: Estimate) -> Estimate:
+def is_degraded(p: Params, s: State) -> bool:
+    """Low speed, standstill or just initialised: estimates not to be trusted."""
+    return abs(s.vx) < p.low_speed or (s.t - s.t_init) < p.settle_time
+
+
+def smooth(p: Params, prev: Smoothed | None, s: State, restart: bool) -> Smoothed:
     """The output smoother: torques and forces low-passed, never further than a band from raw.
 
     Per wheel, ``y += h / (smoothing + h) * (x - y)`` (first order, time constant ``smoothing``),
@@ -486,34 +517,30 @@ def smooth_output(p: Params, prev: Estimate | None, est: Estimate) -> Estimate:
     (forces: within ``smoothing_band / R0`` [N]). In established phases the raw estimate only
     wanders by its noise (mostly the tone wheel's pitch error, seen through the tyre slope), which
     stays inside the band, so the output is the low-passed value; a real change in torque leaves
-    the band at once and the output follows it with a lag of at most the band. Degraded, reset or
-    first estimates pass through unchanged (and restart the smoother).
+    the band at once and the output follows it with a lag of at most the band. It smooths the
+    torques *before* the undriven wheels' braking-only clip (clipping first would rectify the
+    noise of a free-rolling wheel into a phantom braking torque). ``restart`` (a reset, a degraded
+    estimate) or no ``prev`` starts it again from the raw values.
     """
-    if (
-        p.smoothing <= 0.0
-        or prev is None
-        or est.reset
-        or est.degraded
-        or prev.degraded
-        or est.t <= prev.t
-    ):
-        return est
-    h = est.t - prev.t
+    x_t = raw_torques(p, s)
+    x_f = s.force
+    if restart or prev is None or s.t <= prev.t:
+        return Smoothed(s.t, x_t, x_f)
+    h = s.t - prev.t
     a = h / (p.smoothing + h)
     band_t = p.smoothing_band
     band_f = band_t / p.r0
     torque = [0.0, 0.0, 0.0, 0.0]
     force = [0.0, 0.0, 0.0, 0.0]
     for i in range(4):
-        x = est.torque[i]
+        x = x_t[i]
         y = prev.torque[i] + a * (x - prev.torque[i])
         torque[i] = x - band_t if y < x - band_t else x + band_t if y > x + band_t else y
-        x = est.force[i]
+        x = x_f[i]
         y = prev.force[i] + a * (x - prev.force[i])
         force[i] = x - band_f if y < x - band_f else x + band_f if y > x + band_f else y
-    return est._replace(
-        torque=(torque[0], torque[1], torque[2], torque[3]),
-        force=(force[0], force[1], force[2], force[3]),
+    return Smoothed(
+        s.t, (torque[0], torque[1], torque[2], torque[3]), (force[0], force[1], force[2], force[3])
     )
 
 
@@ -540,11 +567,13 @@ class Observer:
         self.state: State | None = None
         self.resets = 0
         self._last: Estimate | None = None
+        self._smoothed: Smoothed | None = None
 
     def reset(self) -> None:
         """Forget the state; the next update initialises from its measurement."""
         self.state = None
         self._last = None
+        self._smoothed = None
 
     @property
     def estimate(self) -> Estimate | None:
@@ -587,9 +616,11 @@ class Observer:
                 if not _finite(s):  # cannot happen for finite inputs; never emit NaN
                     raise ArithmeticError("observer initialisation is not finite")
         self.state = s
-        est = output(p, s, reset, self.resets, free)
         if p.smoothing > 0.0:
-            est = smooth_output(p, self._last, est)
+            self._smoothed = smooth(p, self._smoothed, s, reset or is_degraded(p, s))
+            est = output(p, s, reset, self.resets, free, self._smoothed)
+        else:
+            est = output(p, s, reset, self.resets, free)
         self._last = est
         return est
 
