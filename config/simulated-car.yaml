@@ -28,6 +28,7 @@ observer:
   feedback_speed: 1.0       # m/s, free-rolling undriven wheels are a speed reference above this
   bias_decay: 0.3           # s, the driven-axle force bias fades with this outside free rolling
   traction_threshold: 30.0  # N m, driven-axle torque above which undriven wheels roll free
+  free_delay: 0.1           # s, free rolling must last this long before it corrects the speed (brake release lag)
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer
   smoothing: 0.05           # s, output smoother time constant (0 = off; docs/results.md)
   smoothing_band: 20.0      # N m, the smoothed torque stays within this of the observer's own

@@ -582,3 +582,66 @@ def test_smoothing_config_is_validated():
         parse_config({"observer": {"smoothing": -0.1, "smoothing_band": 0}}, "x.yaml")
     text = str(ei.value)
     assert "observer.smoothing" in text and "observer.smoothing_band" in text
+
+
+# ------------------------------------------------------ speed loop: ramps, brake release, settle
+
+
+def slow_drive(t):
+    f = ramp(t, 0.3, 0.5, 0.2, 0.2) if t < 0.5 else ramp(t, 0.5, 3.5, 0.2, 1.0)
+    return (1000 * f, 1000 * f, 0.0, 0.0)
+
+
+def test_speed_loop_follows_a_ramping_tyre_mismatch_without_phantom():
+    """Drive torque ramping over 3 s on tyres the observer's law gets wrong: the driven axle's
+    force error ramps too. The third-order loop (bias and bias rate) follows a ramp with no
+    steady speed error, so the rear (free-rolling) estimates stay near zero during the ramp.
+    (The second-order loop of 7890f9d read 12.0 N m and 0.006 m/s here; this one 1.7 N m and
+    0.0009 m/s.)"""
+    truth = dataclasses.replace(cfg_with("fwd"), tire=MISMATCH)
+    run = simulate(truth, 6.0, 4.0, slow_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+    tq, _, sp, _ = run_observer(Observer(cfg_with("fwd", 100.0)), run)
+    ramping = (run.t > 1.5) & (run.t < 3.5)
+    assert np.abs(tq[ramping, 2:]).max() < 5.0
+    assert np.abs(sp - run.vx)[ramping].max() < 0.003
+
+
+def test_speed_loop_waits_free_delay_after_a_brake_release():
+    """A rear brake torque released with the brake status: for free_delay the residual torque
+    (hydraulic lag) is not taken as a speed error; after it, the loop acts."""
+    from torque_observer.observer import Params, initial_state, step
+
+    cfg = cfg_with("fwd", 100.0)
+    p = Params.from_config(cfg)
+    assert p.free_delay == cfg.observer.free_delay == 0.1
+    om, fz = (80.0,) * 4, (4000.0, 4000.0, 3000.0, 3000.0)
+    s = initial_state(p, 0.0, om, fz)
+    s, free = step(p, s, 0.01, om, fz, brake=True)
+    assert free == (False,) * 4 and s.t_free == math.inf
+    # a residual rear braking torque the observer still carries when the pedal is released
+    s = s._replace(tau=(s.tau[0], s.tau[1], s.tau[2] - 100.0, s.tau[3] - 100.0), bias=0.0)
+    vx_seen = []
+    for k in range(2, 40):
+        s, free = step(p, s, 0.01 * k, om, fz, brake=False)
+        assert free == (False, False, True, True) and s.t_free == pytest.approx(0.02)
+        vx_seen.append((0.01 * k, s.bias))
+    before = [b for t, b in vx_seen if t - 0.02 < p.free_delay - 1e-9]
+    after = [b for t, b in vx_seen if t - 0.02 >= p.free_delay + 0.02]
+    assert all(b == 0.0 for b in before)
+    assert after and all(abs(b) > 1.0 for b in after)
+
+
+def test_degraded_for_settle_time_after_rising_above_low_speed():
+    truth = cfg_with("fwd")
+    run = simulate(truth, 0.5, 3.0, launch_drive, lambda t: (0,) * 4, accel_loads, 100.0)
+    cfg = cfg_with("fwd", 100.0)
+    obs = Observer(cfg)
+    ests = [obs.update(run.t[k], run.omega[k], run.load[k]) for k in range(len(run.t))]
+    speed = np.array([e.speed for e in ests])
+    deg = np.array([e.degraded for e in ests])
+    low = cfg.observer.low_speed
+    cross = run.t[np.argmax(speed >= low)]
+    settle = obs.params.settle_time
+    assert settle == pytest.approx(max(10 / 100.0, 2 / cfg.observer.speed_feedback))
+    assert deg[(run.t >= cross) & (run.t < cross + settle - 0.011)].all()
+    assert not deg[run.t > cross + settle + 0.011].any()

@@ -196,6 +196,7 @@ class ObserverConfig:
     feedback_speed: float = 1.0  #: [m/s] free-rolling wheels serve as speed reference above this
     bias_decay: float = 0.3  #: [s] time constant of the driven-axle force bias out of free rolling
     traction_threshold: float = 30.0  #: [N m] driven-axle torque that means the undriven roll free
+    free_delay: float = 0.1  #: [s] free rolling must last this long before the speed loop acts
     max_gap: float = 0.5  #: [s] a longer gap between samples re-initialises the observer
     smoothing: float = 0.0  #: [s] time constant of the output smoother (0: off)
     smoothing_band: float = 20.0  #: [N m] the smoothed torque stays within this of the observer's
@@ -301,6 +302,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
         feedback_speed=r.number("feedback_speed", d.feedback_speed, gt=0, le=50),
         bias_decay=r.number("bias_decay", d.bias_decay, gt=0, le=1000),
         traction_threshold=r.number("traction_threshold", d.traction_threshold, ge=0),
+        free_delay=r.number("free_delay", d.free_delay, ge=0, le=10),
         max_gap=r.number("max_gap", d.max_gap, gt=0, le=60),
         smoothing=r.number("smoothing", d.smoothing, ge=0, le=10),
         smoothing_band=r.number("smoothing_band", d.smoothing_band, gt=0, le=10_000),

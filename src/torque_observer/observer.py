@@ -35,10 +35,15 @@ Design choices (each one answers a pitfall of REFERENCE.md s.2):
   speed sensor, so the driven axle's total force is then fixed by the car's acceleration rather
   than by the tyre law: ``B`` converges to the tyre model's error on the driven axle, which
   removes the seed's phantom rear torque (its Fig. 12a) and the driven wheels' share of the tyre
-  mismatch, without losing braking estimates on the undriven wheels. Out of free rolling ``B``
-  decays (``bias_decay``), as the mismatch in traction says little about braking.
+  mismatch, without losing braking estimates on the undriven wheels. The loop is third order
+  (triple pole at ``-speed_feedback``: ``B`` has a rate state too), so a tyre-model error that
+  ramps, as in a launch, leaves no steady speed error (a second-order loop left ~0.01 m/s, which
+  at 5 m/s is a 30-40 N m phantom). It waits ``free_delay`` after free rolling begins (a released
+  brake's torque takes its hydraulic lag to vanish). Out of free rolling ``B`` decays
+  (``bias_decay``), as the mismatch in traction says little about braking.
 * **Low speed.** The slip denominator is floored at ``v_floor``, so the model stays finite through
-  standstill and reversing; below ``low_speed`` the estimate is flagged ``degraded``.
+  standstill and reversing; below ``low_speed`` the estimate is flagged ``degraded``, and stays
+  so for ``settle_time`` after the speed rises above it, as after an initialisation.
 * **Guard.** Non-finite states re-initialise the observer from the current measurement, reported
   in ``Estimate.reset`` and counted in ``Estimate.resets``.
 
@@ -98,6 +103,7 @@ class Params:
     max_gap: float
     settle_time: float  #: [s] flagged degraded for this long after an initialisation
     smoothing: float = 0.0  #: [s] time constant of the output smoother (0: off)
+    free_delay: float = 0.0  #: [s] free rolling must last this long before the speed loop acts
     smoothing_band: float = 20.0  #: [N m] largest lag of a smoothed torque behind the raw one
 
     @classmethod
@@ -125,8 +131,14 @@ class Params:
             n_driven=sum(v.driven),
             traction_threshold=o.traction_threshold,
             max_gap=o.max_gap,
-            settle_time=max(10.0 / o.theta, 0.05),
+            # the torques settle in ~10/theta; with a speed loop (fwd, rwd) it needs ~2/wn too
+            settle_time=max(
+                10.0 / o.theta,
+                0.05,
+                2.0 / o.speed_feedback if o.speed_feedback > 0.0 and sum(v.driven) < 4 else 0.0,
+            ),
             smoothing=o.smoothing,
+            free_delay=o.free_delay,
             smoothing_band=o.smoothing_band,
         )
 
@@ -142,8 +154,10 @@ class State(NamedTuple):
     u: Vec4  #: model acceleration -(Rl Fx + M_rr)/Iw at the sample [rad/s^2]
     force: Vec4  #: tyre forces at the sample [N]
     dfdv: Vec4  #: d(force)/d vx of each wheel at the sample [N s/m]
-    t_init: float  #: time of the last initialisation [s]
+    t_init: float  #: start of the last settling [s]: initialisation, re-anchoring, or low speed
     bias: float = 0.0  #: force bias of the driven axle, all driven wheels together [N]
+    bias_rate: float = 0.0  #: its rate [N/s] (the loop follows a ramping tyre-model error)
+    t_free: float = math.inf  #: since when the undriven wheels roll free [s] (inf: they do not)
 
 
 class Estimate(NamedTuple):
@@ -311,6 +325,7 @@ def step(
         rl[i] = r0 - fz[i] / kz  # eq. 2
         wr[i] = omega[i] * (r0 - rrk * fz[i] / kz)  # eq. 4: omega Rr
     free = _free_rolling(p, s, brake)
+    t_free = (s.t_free if s.t_free < t else t) if free is not _NONE_FREE else math.inf
 
     # Speed error seen by free-rolling undriven wheels: their (phantom) torque means vx is off.
     n = 0
@@ -318,7 +333,8 @@ def step(
     vx0 = s.vx
     t_init = s.t_init
     anchored = False
-    if free is not _NONE_FREE and p.speed_feedback > 0.0:
+    # (not before free_delay: a released brake's torque takes its hydraulic lag to vanish)
+    if free is not _NONE_FREE and p.speed_feedback > 0.0 and t - t_free >= p.free_delay:
         # the free wheels' surface speeds; a wheel the sensor reads (near) 0 on says nothing
         ref = [wr[i] for i in range(4) if free[i] and abs(wr[i]) > 0.5 * p.feedback_speed]
         vref = sum(ref) / len(ref) if ref else 0.0
@@ -342,10 +358,14 @@ def step(
     if n:
         err /= n
         wn = p.speed_feedback
-        corr = -2.0 * wn * err  # proportional, critically damped with the integral below
-        bias = s.bias - h * wn * wn * p.mass * err
+        # third order, triple pole at -wn: s^3 + 3 wn s^2 + 3 wn^2 s + wn^3 (the bias rate
+        # integrates too, so a tyre-model error that ramps leaves no steady speed error)
+        corr = -3.0 * wn * err
+        bias_rate = s.bias_rate - h * wn * wn * wn * p.mass * err
+        bias = s.bias + h * (bias_rate - 3.0 * wn * wn * p.mass * err)
     else:
         corr = 0.0
+        bias_rate = 0.0
         bias = 0.0 if anchored or not s.bias else s.bias * math.exp(-h / p.bias_decay)
     share = bias / p.n_driven
 
@@ -425,8 +445,11 @@ def step(
         tuple(us),  # type: ignore[arg-type]
         tuple(forces),  # type: ignore[arg-type]
         tuple(dfdvs),  # type: ignore[arg-type]
-        t_init,
+        # below low_speed the estimates are degraded; once above, they settle for settle_time
+        t if (vx if vx >= 0.0 else -vx) < p.low_speed else t_init,
         bias,
+        bias_rate,
+        t_free,
     )
     return new, free
 
