@@ -52,23 +52,27 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from .config import Config
 from .model import ROLLING_RESISTANCE_OMEGA0
 
 Vec4 = tuple[float, float, float, float]
+Bool4 = tuple[bool, bool, bool, bool]
+#: Per-wheel values indexed in the loops (always 4 long). Typed as variable-length tuples: when
+#: compiled (mypyc), a fixed-length tuple is an unboxed C struct, which ``x[i]`` would box again.
+Floats = tuple[float, ...]
 
 #: Newton iterations of the implicit speed step; below this step [m/s] the last one is applied
 #: to the forces linearly instead of evaluating them again (error F"" delta^2 / 2 < 0.02 N).
-_NEWTON_MAX = 5
-_NEWTON_LINEAR = 2e-3
-_OMEGA0 = ROLLING_RESISTANCE_OMEGA0
+_NEWTON_MAX: Final = 5
+_NEWTON_LINEAR: Final = 2e-3
+_OMEGA0: Final = ROLLING_RESISTANCE_OMEGA0
 #: Largest slip of a wheel taken as rolling free for the speed feedback.
-_FREE_SLIP = 0.05
+_FREE_SLIP: Final = 0.05
 #: Steepest-first: a free-rolling wheel whose tyre force changes less than this with vx [N s/m]
 #: (past the friction peak, or unloaded) says nothing about the speed and is left out.
-_MIN_DFDV = 100.0
+_MIN_DFDV: Final = 100.0
 
 
 @dataclass(frozen=True)
@@ -77,19 +81,19 @@ class Params:
 
     theta: float
     mass: float
-    inertia: Vec4
+    inertia: Floats
     r0: float
     kz: float
     rr_factor: float  #: Rr = R0 - rr_factor Fz / kz (eq. 4)
-    c1: Vec4
-    c2: Vec4
-    c3: Vec4
+    c1: Floats
+    c2: Floats
+    c3: Floats
     v_floor: float
     low_speed: float
     drag_k: float  #: 0.5 rho CdA [kg/m]
     f_r: float
-    driven: tuple[bool, bool, bool, bool]
-    undriven: tuple[bool, bool, bool, bool]
+    driven: tuple[bool, ...]
+    undriven: Bool4
     speed_feedback: float  #: natural frequency of the speed/bias loop [rad/s]
     feedback_speed: float  #: [m/s] free-rolling wheels are a speed reference above this
     bias_decay: float  #: time constant of the bias outside free rolling [s]
@@ -104,18 +108,18 @@ class Params:
         return cls(
             theta=o.theta,
             mass=v.mass,
-            inertia=v.wheel_inertia,
+            inertia=tuple(float(x) for x in v.wheel_inertia),
             r0=v.free_radius,
             kz=v.vertical_stiffness,
             rr_factor=v.rolling_radius_factor,
-            c1=tuple(t.c1 for t in tires),  # type: ignore[arg-type]
-            c2=tuple(t.c2 for t in tires),  # type: ignore[arg-type]
-            c3=tuple(t.c3 for t in tires),  # type: ignore[arg-type]
+            c1=tuple(float(t.c1) for t in tires),
+            c2=tuple(float(t.c2) for t in tires),
+            c3=tuple(float(t.c3) for t in tires),
             v_floor=o.v_floor,
             low_speed=o.low_speed,
             drag_k=0.5 * v.air_density * v.drag_area,
             f_r=v.rolling_resistance,
-            driven=v.driven,
+            driven=tuple(bool(d) for d in v.driven),
             undriven=tuple(not d for d in v.driven),  # type: ignore[arg-type]
             speed_feedback=o.speed_feedback,
             feedback_speed=o.feedback_speed,
@@ -234,26 +238,28 @@ def _force(
     return (mu if g >= 0.0 else -mu) * fz, fz * (c1 * c2 * ex - c3) * dg  # eq. 5
 
 
-def _clip_fz(p: Params, load: Sequence[float]) -> Vec4:
+def _clip_fz(p: Params, load: Sequence[float]) -> list[float]:
     """Loads clipped to what the model can take: >= 0 and a loaded radius >= R0 / 2."""
     top = 0.5 * p.r0 * p.kz
     out = [0.0, 0.0, 0.0, 0.0]
     for i in range(4):
-        f = load[i]
+        f: float = load[i]
         out[i] = top if f > top else f if f > 0.0 else 0.0
-    return tuple(out)  # type: ignore[return-value]
+    return out
 
 
-def _free_rolling(p: Params, s: State, brake: bool | None) -> tuple[bool, bool, bool, bool]:
+def _free_rolling(p: Params, s: State, brake: bool | None) -> Bool4:
     """Which undriven wheels carry no torque now (their torque is known: ~0)."""
     if p.n_driven == 4:
         return _NONE_FREE
     if brake is None:
         # Without a brake signal: braking while the driven axle delivers traction is excluded.
         drive = 0.0
+        driven, inertia = p.driven, p.inertia
+        tau: Floats = s.tau
         for i in range(4):
-            if p.driven[i]:
-                drive += p.inertia[i] * s.tau[i]
+            if driven[i]:
+                drive += inertia[i] * tau[i]
         traction = drive if s.vx >= 0.0 else -drive
         free = traction > p.traction_threshold
     else:
@@ -261,7 +267,7 @@ def _free_rolling(p: Params, s: State, brake: bool | None) -> tuple[bool, bool, 
     return p.undriven if free else _NONE_FREE
 
 
-_NONE_FREE = (False, False, False, False)
+_NONE_FREE: Final[Bool4] = (False, False, False, False)
 
 
 def initial_state(p: Params, t: float, omega: Sequence[float], load: Sequence[float]) -> State:
@@ -301,12 +307,14 @@ def step(
     h = t - s.t
     r0, kz, inertia, driven, rrk = p.r0, p.kz, p.inertia, p.driven, p.rr_factor
     fz = _clip_fz(p, load)
+    om1: Floats = tuple(omega)
     rl = [0.0] * 4
     wr = [0.0] * 4
     for i in range(4):
         rl[i] = r0 - fz[i] / kz  # eq. 2
-        wr[i] = omega[i] * (r0 - rrk * fz[i] / kz)  # eq. 4: omega Rr
+        wr[i] = om1[i] * (r0 - rrk * fz[i] / kz)  # eq. 4: omega Rr
     free = _free_rolling(p, s, brake)
+    fr: tuple[bool, ...] = free
 
     # Speed error seen by free-rolling undriven wheels: their (phantom) torque means vx is off.
     n = 0
@@ -314,9 +322,9 @@ def step(
     vx0 = s.vx
     t_init = s.t_init
     anchored = False
-    if free is not _NONE_FREE and p.speed_feedback > 0.0:
+    if (fr[0] or fr[1] or fr[2] or fr[3]) and p.speed_feedback > 0.0:
         # the free wheels' surface speeds; a wheel the sensor reads (near) 0 on says nothing
-        ref = [wr[i] for i in range(4) if free[i] and abs(wr[i]) > 0.5 * p.feedback_speed]
+        ref = [wr[i] for i in range(4) if fr[i] and abs(wr[i]) > 0.5 * p.feedback_speed]
         vref = sum(ref) / len(ref) if ref else 0.0
         if abs(vref) > p.feedback_speed and max(ref) - min(ref) < _FREE_SLIP * abs(vref):
             ahead = (vref - vx0) if vref > 0.0 else (vx0 - vref)
@@ -327,13 +335,13 @@ def step(
                 # model's speed prove nothing (they may be braking, or recovering from a lock).
                 vx0, t_init, anchored = vref, t, True
             elif -ahead <= _FREE_SLIP * abs(vref):
+                sd: Floats = s.dfdv
+                st: Floats = s.tau
                 for i in range(4):
                     # a wheel on the steep part of the law, rolling within the slip bound
-                    if free[i] and s.dfdv[i] < -_MIN_DFDV and abs(wr[i] - vref) < _FREE_SLIP * abs(
-                        vref
-                    ):
+                    if fr[i] and sd[i] < -_MIN_DFDV and abs(wr[i] - vref) < _FREE_SLIP * abs(vref):
                         # phantom torque = Rl dF/dvx * (vx error)
-                        err += inertia[i] * s.tau[i] / (rl[i] * s.dfdv[i])
+                        err += inertia[i] * st[i] / (rl[i] * sd[i])
                         n += 1
     if n:
         err /= n
@@ -349,7 +357,7 @@ def step(
     # iteration evaluates the forces once (eqs. 3, 5, 6, inlined: this is the hot loop); the
     # last Newton step is applied to them linearly.
     drag_k, mass, vf = p.drag_k, p.mass, p.v_floor
-    f0, d0 = s.force, s.dfdv
+    f0, d0 = s.force, s.dfdv  # fixed-size: constant indices only
     a0 = (f0[0] + f0[1] + f0[2] + f0[3] - drag_k * s.vx * abs(s.vx)) / mass
     stiff = -(d0[0] + d0[1] + d0[2] + d0[3]) * h / mass
     alpha = max(0.5, 1.0 - 1.0 / stiff) if stiff > 0.0 else 0.5
@@ -360,9 +368,8 @@ def step(
     forces = [0.0] * 4
     dfdvs = [0.0] * 4
     c1s, c2s, c3s = p.c1, p.c2, p.c3
-    exp = math.exp
     for _ in range(_NEWTON_MAX):
-        total = 0.0
+        total: float = 0.0
         dtotal = 0.0
         av = vx if vx >= 0.0 else -vx
         if av > vf:
@@ -376,7 +383,7 @@ def step(
             g = ds * inv  # slip, eq. 3 (sign corrected, REFERENCE.md s.1)
             ag = g if g >= 0.0 else -g
             c1, c2, c3 = c1s[i], c2s[i], c3s[i]
-            ex = exp(-c2 * ag)
+            ex = math.exp(-c2 * ag)
             mu = c1 * (1.0 - ex) - c3 * ag  # eq. 6, odd in g
             fx = (mu if g >= 0.0 else -mu) * fz[i]  # eq. 5
             dfdv = fz[i] * (c1 * c2 * ex - c3) * (-inv - ds * sg * inv)
@@ -402,9 +409,12 @@ def step(
     w_new = [0.0] * 4
     tau_new = [0.0] * 4
     us = [0.0] * 4
-    om0, u0, w0s, t0s = s.omega, s.u, s.w, s.tau
+    om0: Floats = s.omega
+    u0: Floats = s.u
+    w0s: Floats = s.w
+    t0s: Floats = s.tau
     for i in range(4):
-        om = omega[i]
+        om = om1[i]
         m_rr = f_r * fz[i] * rl[i] * math.tanh(om / _OMEGA0) if f_r else 0.0
         u = -(rl[i] * forces[i] + m_rr) / inertia[i]
         us[i] = u
@@ -417,7 +427,7 @@ def step(
         tuple(w_new),  # type: ignore[arg-type]
         tuple(tau_new),  # type: ignore[arg-type]
         vx,
-        tuple(omega),  # type: ignore[arg-type]
+        tuple(om1),  # type: ignore[arg-type]
         tuple(us),  # type: ignore[arg-type]
         tuple(forces),  # type: ignore[arg-type]
         tuple(dfdvs),  # type: ignore[arg-type]
@@ -456,15 +466,17 @@ def _finite(s: State) -> bool:
 
 
 def output(
-    p: Params, s: State, reset: bool, resets: int, free: tuple[bool, bool, bool, bool]
+    p: Params, s: State, reset: bool, resets: int, free: Bool4
 ) -> Estimate:
     """The estimate of state ``s``: undriven wheels' torques clipped to braking only."""
-    iw, tau, om = p.inertia, s.tau, s.omega
+    iw, tau = p.inertia, s.tau
     torque = [iw[0] * tau[0], iw[1] * tau[1], iw[2] * tau[2], iw[3] * tau[3]]
     if p.n_driven < 4:
+        om: Floats = s.omega
+        undriven: tuple[bool, ...] = p.undriven
         for i in range(4):
             # An undriven wheel's torque can only oppose its rotation.
-            if p.undriven[i] and (
+            if undriven[i] and (
                 (om[i] > 1e-3 and torque[i] > 0.0) or (om[i] < -1e-3 and torque[i] < 0.0)
             ):
                 torque[i] = 0.0
@@ -531,15 +543,15 @@ class Observer:
         if s is not None and self._last is not None and t <= s.t:
             return self._last
         if s is None:
-            s, reset, free = initial_state(p, t, om, fz), True, (False,) * 4
+            s, reset, free = initial_state(p, t, om, fz), True, _NONE_FREE
         elif t - s.t > p.max_gap:
-            s, reset, free = initial_state(p, t, om, fz), True, (False,) * 4
+            s, reset, free = initial_state(p, t, om, fz), True, _NONE_FREE
             self.resets += 1
         else:
             s, free = step(p, s, t, om, fz, brake)
             reset = False
             if not _finite(s):
-                s, reset, free = initial_state(p, t, om, fz), True, (False,) * 4
+                s, reset, free = initial_state(p, t, om, fz), True, _NONE_FREE
                 self.resets += 1
                 if not _finite(s):  # cannot happen for finite inputs; never emit NaN
                     raise ArithmeticError("observer initialisation is not finite")
