@@ -5,7 +5,9 @@ STAMP := $(VENV)/.installed
 
 .PHONY: venv demo test test-host test-vm test-systemd lint
 
-$(STAMP): pyproject.toml
+# setup.py compiles src/torque_observer/observer.py with mypyc into the source tree (an editable
+# install), so an edit of it rebuilds too; TORQUE_OBSERVER_PURE=1 make venv skips compiling
+$(STAMP): pyproject.toml setup.py src/torque_observer/observer.py
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[test]'
@@ -29,8 +31,10 @@ test-systemd: $(STAMP)
 	tools/vcan-vm --systemd --venv $(VENV) --results out/vcan-vm-systemd --timeout 900 \
 		--pytest -v -m systemd tests/systemd
 
+# tests/test_compiled.py insists on the compiled observer unless the venv was made pure
 test-host: $(STAMP)
-	$(PY) -m pytest -m "not vcan and not systemd"
+	TORQUE_OBSERVER_EXPECT_COMPILED=$(if $(filter-out 0,$(TORQUE_OBSERVER_PURE)),0,1) \
+		$(PY) -m pytest -m "not vcan and not systemd"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests tools

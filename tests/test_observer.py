@@ -313,20 +313,18 @@ def test_long_gap_reinitialises_and_counts():
     assert est.reset and est.resets == 1 and est.degraded
 
 
-def test_non_finite_state_is_caught_and_reset(monkeypatch):
-    from torque_observer import observer as mod
-
-    obs = Observer(cfg_with())
+@pytest.mark.parametrize("field", ["vx", "w", "tau", "bias"])
+def test_non_finite_state_is_caught_and_reset(field):
+    # A poisoned state makes the step non-finite (the compiled module's step cannot be
+    # monkeypatched: its internal calls are native, so the state itself is poisoned here).
+    obs = Observer(cfg_with("fwd"))
     obs.update(0.0, [50.0] * 4, [4000] * 4)
-    real = mod.step
-
-    def poisoned(*a, **k):
-        s, free = real(*a, **k)
-        return s._replace(vx=float("nan")), free
-
-    monkeypatch.setattr(mod, "step", poisoned)
+    assert obs.state is not None
+    nan = float("nan")
+    obs.state = obs.state._replace(**{field: nan if field in ("vx", "bias") else (nan,) * 4})
     est = obs.update(0.01, [50.0] * 4, [4000] * 4)
     assert est.reset and est.resets == 1 and np.isfinite(est.speed)
+    assert all(np.isfinite(est.torque)) and all(np.isfinite(est.force))
 
 
 def test_bad_inputs_raise_clear_errors():

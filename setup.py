@@ -1,0 +1,60 @@
+"""Build hook: compiles the observer's hot path (``torque_observer/observer.py``) with mypyc.
+
+Everything else about the package is in ``pyproject.toml``. The compiled module and the pure
+Python source are one and the same file; the extension is only faster (``README.md``,
+performance). Set ``TORQUE_OBSERVER_PURE=1`` at install or wheel-build time to skip compiling;
+if compiling is impossible (no mypyc, no C compiler, no Python headers) the build warns and
+installs the pure-Python module instead of failing.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from setuptools import setup
+from setuptools.command.build_ext import build_ext
+
+#: Modules compiled with mypyc: pure maths only (no I/O, no third-party imports on the hot path).
+COMPILED = ["src/torque_observer/observer.py"]
+
+
+def _warn(msg: str) -> None:
+    print(f"torque-observer: {msg}; installing the pure-Python observer", file=sys.stderr)
+
+
+class OptionalBuildExt(build_ext):
+    """``build_ext`` that falls back to pure Python when the C build fails."""
+
+    def run(self) -> None:
+        try:
+            super().run()
+        except Exception as e:  # CompileError, LinkError, PlatformError, ...
+            _warn(f"compiling failed ({type(e).__name__}: {e})")
+
+    def build_extension(self, ext):  # type: ignore[no-untyped-def]
+        try:
+            super().build_extension(ext)
+        except Exception as e:
+            _warn(f"compiling {ext.name} failed ({type(e).__name__}: {e})")
+
+
+def ext_modules() -> list:
+    if os.environ.get("TORQUE_OBSERVER_PURE", "") not in ("", "0"):
+        _warn("TORQUE_OBSERVER_PURE is set")
+        return []
+    try:
+        from mypyc.build import mypycify
+    except ImportError as e:
+        _warn(f"mypyc is not available ({e})")
+        return []
+    try:
+        # the interpreter that builds is the one that runs the extension
+        version = f"{sys.version_info.major}.{sys.version_info.minor}"
+        return mypycify(["--python-version", version, *COMPILED], opt_level="3")
+    except BaseException as e:  # mypyc reports type errors with SystemExit
+        _warn(f"mypyc could not translate {COMPILED} ({type(e).__name__}: {e})")
+        return []
+
+
+setup(ext_modules=ext_modules(), cmdclass={"build_ext": OptionalBuildExt})
