@@ -24,19 +24,20 @@ def _warn(msg: str) -> None:
 
 
 class OptionalBuildExt(build_ext):
-    """``build_ext`` that falls back to pure Python when the C build fails."""
+    """``build_ext`` that falls back to pure Python when the C build fails: all or nothing (the
+    module ``observer`` is a shim that needs ``observer__mypyc``), so on a failure no extension
+    is kept and ``observer.py`` is what gets imported."""
 
-    def run(self) -> None:
+    def build_extensions(self) -> None:
         try:
-            super().run()
+            super().build_extensions()
         except Exception as e:  # CompileError, LinkError, PlatformError, ...
             _warn(f"compiling failed ({type(e).__name__}: {e})")
-
-    def build_extension(self, ext):  # type: ignore[no-untyped-def]
-        try:
-            super().build_extension(ext)
-        except Exception as e:
-            _warn(f"compiling {ext.name} failed ({type(e).__name__}: {e})")
+            for ext in self.extensions:
+                path = self.get_ext_fullpath(ext.name)
+                if os.path.exists(path):
+                    os.remove(path)
+            self.extensions = []  # nothing to copy into the source tree or the wheel
 
 
 def ext_modules() -> list:
