@@ -113,7 +113,8 @@ def test_every_shipped_configuration_loads():
     assert len(files) >= 2
     for f in files:
         cfg = load_config(f)
-        assert cfg.observer.speed_feedback <= cfg.observer.theta / 5
+        o = cfg.observer
+        assert o.speed_feedback <= min(o.theta / 5, 0.2 * o.rate_hz)
 
 
 def test_the_simulated_car_is_the_default_car_with_the_calibration_and_tuning():

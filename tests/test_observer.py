@@ -313,20 +313,18 @@ def test_long_gap_reinitialises_and_counts():
     assert est.reset and est.resets == 1 and est.degraded
 
 
-def test_non_finite_state_is_caught_and_reset(monkeypatch):
-    from torque_observer import observer as mod
-
-    obs = Observer(cfg_with())
+@pytest.mark.parametrize("field", ["vx", "w", "tau", "bias"])
+def test_non_finite_state_is_caught_and_reset(field):
+    # A poisoned state makes the step non-finite (the compiled module's step cannot be
+    # monkeypatched: its internal calls are native, so the state itself is poisoned here).
+    obs = Observer(cfg_with("fwd"))
     obs.update(0.0, [50.0] * 4, [4000] * 4)
-    real = mod.step
-
-    def poisoned(*a, **k):
-        s, free = real(*a, **k)
-        return s._replace(vx=float("nan")), free
-
-    monkeypatch.setattr(mod, "step", poisoned)
+    assert obs.state is not None
+    nan = float("nan")
+    obs.state = obs.state._replace(**{field: nan if field in ("vx", "bias") else (nan,) * 4})
     est = obs.update(0.01, [50.0] * 4, [4000] * 4)
     assert est.reset and est.resets == 1 and np.isfinite(est.speed)
+    assert all(np.isfinite(est.torque)) and all(np.isfinite(est.force))
 
 
 def test_bad_inputs_raise_clear_errors():
@@ -471,9 +469,26 @@ def test_speed_feedback_must_stay_inside_the_observer_bandwidth():
     from torque_observer.errors import ConfigError
 
     tree = yaml.safe_load(DEFAULT_CONFIG.read_text())
-    tree["observer"].update(theta=100.0, speed_feedback=30.0)
-    with pytest.raises(ConfigError, match=r"observer.speed_feedback: must be <= theta / 5 = 20"):
+    tree["observer"].update(theta=50.0, speed_feedback=12.0)
+    with pytest.raises(ConfigError, match=r"observer.speed_feedback: must be <= .* = 10, got 12"):
         parse_config(tree)
+    # and inside the sample rate (0.2 rad per sample): 40 rad/s at 100 Hz diverged
+    tree["observer"].update(theta=700.0, speed_feedback=40.0, rate_hz=100.0)
+    with pytest.raises(ConfigError, match=r"observer.speed_feedback: must be <= .* = 20, got 40"):
+        parse_config(tree)
+    tree["observer"].update(rate_hz=200.0)
+    assert parse_config(tree).observer.speed_feedback == 40.0
+
+
+def test_speed_loop_stays_stable_when_samples_come_slower_than_configured(fwd_accel_mismatch):
+    """A 20 Hz bus with the 100 Hz configuration's loop gain (10 rad/s, 0.5 rad per sample):
+    the loop's bandwidth is capped per sample (0.2 rad), so the speed stays locked."""
+    run = subsample(fwd_accel_mismatch, 5)
+    cfg = dataclasses.replace(cfg_with("fwd", 100.0), observer=dataclasses.replace(
+        cfg_with("fwd", 100.0).observer, speed_feedback=10.0))
+    tq, _, sp, _ = run_observer(Observer(cfg), run)
+    assert np.abs(sp - run.vx)[run.t > 1.0].max() < 0.05
+    assert np.all(np.isfinite(tq))
 
 
 def test_a_speed_lost_beyond_the_free_rolling_slip_is_re_anchored_and_flagged():

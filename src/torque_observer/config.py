@@ -307,10 +307,13 @@ def _read_observer(r: Reader) -> ObserverConfig:
         smoothing=r.number("smoothing", d.smoothing, ge=0, le=10),
         smoothing_band=r.number("smoothing_band", d.smoothing_band, gt=0, le=10_000),
     )
-    if o.speed_feedback > o.theta / 5.0:
-        # the speed loop reads the torque states: it must stay well inside their bandwidth
+    top = min(o.theta / 5.0, 0.2 * o.rate_hz)
+    if o.speed_feedback > top:
+        # the speed loop reads the torque states: it must stay well inside their bandwidth, and
+        # its explicit update well inside the sample rate (docs/results.md, finding 2)
         r.error(
-            "speed_feedback", f"must be <= theta / 5 = {o.theta / 5.0:g}, got {o.speed_feedback:g}"
+            "speed_feedback",
+            f"must be <= min(theta / 5, 0.2 rate_hz) = {top:g}, got {o.speed_feedback:g}",
         )
     r.finish()
     return o
