@@ -50,3 +50,16 @@ def test_a_wrong_tyre_law_gives_a_larger_error(scenario):
     bad = evaluate_cases([Case(scenario, "wrong")], wrong, src, plots=False)[0][1]
     for g, b in zip(good.wheels, bad.wheels, strict=True):
         assert b.torque_mae > 1.5 * g.torque_mae
+
+
+def test_a_bad_overlay_value_names_the_merged_files(scenario, tmp_path, capsys):
+    """An overlay's invalid value: exit 1, the key path, and the files merged (base + overlay)."""
+    over = tmp_path / "fast-loop.yaml"
+    over.write_text("observer: {theta: 100.0, speed_feedback: 40.0}\n", encoding="utf-8")
+    rc = cli.main(["evaluate", scenario, "-o", str(tmp_path / "res"), "--no-plots",
+                   "--overlay", str(over)])
+    err = capsys.readouterr().err
+    assert rc == 1
+    assert "observer.speed_feedback: must be <=" in err and "got 40" in err
+    assert f"default.yaml + {over}:" in err
+    assert not (tmp_path / "res" / "results.md").exists()

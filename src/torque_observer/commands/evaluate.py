@@ -72,13 +72,19 @@ def run(args: argparse.Namespace) -> int:
         case.overrides = merge_tree(scen_over, case.overrides)
     if not cases:
         raise ConfigError([("", "no scenarios to evaluate")], source)
-    results = evaluate_cases(
-        cases, tree, source, theta=args.theta, rate=args.rate, drivetrain=args.drivetrain,
-        match_surface=not args.no_match_surface, seed=args.seed, noise=args.noise,
-        out_dir=args.output, plots=not args.no_plots,
-        command="torque-observer evaluate " + shlex.join(sys.argv[2:]) if sys.argv[1:2] == [
-            "evaluate"] else None,
-    )
+    try:
+        results = evaluate_cases(
+            cases, tree, source, theta=args.theta, rate=args.rate, drivetrain=args.drivetrain,
+            match_surface=not args.no_match_surface, seed=args.seed, noise=args.noise,
+            out_dir=args.output, plots=not args.no_plots,
+            command="torque-observer evaluate " + shlex.join(sys.argv[2:]) if sys.argv[1:2] == [
+                "evaluate"] else None,
+        )
+    except ConfigError as err:
+        if not args.overlay or err.source != source:
+            raise
+        # the merged tree failed: name every file it came from, not only the base
+        raise ConfigError(err.errors, " + ".join([source, *args.overlay])) from err
     print(summary_table([m for _, m in results]), end="")
     print(f"-> {args.output}/results.md", file=sys.stderr)
     return 0
