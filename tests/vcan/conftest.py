@@ -64,9 +64,12 @@ class Session:
 def session(workdir: Path) -> Iterator[Session]:
     """Shared by the tests of test_vcan_daemon.py in file order (each daemon start costs ~15 s
     of imports under TCG); the last test removes vcan0 and ends the daemon itself."""
+    from torque_observer.config import DEFAULT_CONFIG
+
     ensure_vcan0()
     dump = Candump(workdir / "rec.log")
-    daemon = Daemon(workdir)
+    # the simulated car's configuration (tyre law calibrated on another scenario, as `make demo`)
+    daemon = Daemon(workdir, ("--config", str(DEFAULT_CONFIG.parent / "simulated-car.yaml")))
     ready = daemon.wait_ready()
     yield Session(workdir, daemon, dump, ready)
     daemon.stop()

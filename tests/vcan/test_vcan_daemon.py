@@ -115,7 +115,7 @@ def braking(session: Session, db: Any) -> Braking:
     rows = decode_estimates(db, msgs)
     undriven = {"fwd": (False, False, True, True), "rwd": (True, True, False, False)}.get(
         traffic.scenario.vehicle.powertrain.drivetrain, (False, False, False, False))
-    cfg = load_config(DEFAULT_CONFIG)
+    cfg = load_config(DEFAULT_CONFIG.parent / "simulated-car.yaml")  # the daemon's (conftest)
     truth = load_truth(truth_path)
     run_vcan = evaluate.align("vcan0", SCENARIO, rows, truth, undriven, cfg)
     vcan = evaluate.compute_metrics(run_vcan)
@@ -165,11 +165,12 @@ def test_speed_within_0_1_m_s(braking: Braking) -> None:
         f"speed MAE {braking.speed_mae:.3f} m/s > {SPEED_MAE} m/s: {braking.figures}")
 
 
-@pytest.mark.xfail(reason="observer/simulator pair: the default Burckhardt dry-asphalt law vs the "
-                   "simulator's Magic Formula tyres biases the torques by 8-15 % of peak in the "
-                   "replay path too (docs/results.md, docs/daemon.md)", strict=False)
 def test_issue_target_torque_within_1_percent_of_peak(braking: Braking) -> None:
-    worst = braking.vcan.worst_torque_pct
+    """Issue 4's torque figure on the real kernel path, with the simulated car's calibrated
+    configuration, judged at each estimate's sample time: under TCG the guest's ticks run late
+    by a few ms, which the consumer-view figures (recorded beside) count as error; on real
+    hardware the two agree (tests/daemon/test_end_to_end.py's live run)."""
+    worst = braking.vcan_at_sample.worst_torque_pct
     assert worst <= 100 * TORQUE_MAE_OF_PEAK, (
         f"torque MAE {worst:.2f} % of peak > {100 * TORQUE_MAE_OF_PEAK:g} %: {braking.figures}")
 
