@@ -2,15 +2,17 @@
 
 Figures (module docstring of :mod:`torque_observer.commands.demo`): speed error over valid,
 non-degraded ticks; torque mean absolute error per wheel where that wheel's truth torque is at
-least 90 % of its peak (braking established), as a share of that wheel's peak.
+least 90 % of its peak (braking established) outside the torque transients, as a share of that
+wheel's peak.
 
 Three paths are compared: *ideal* (the observer fed directly with the sensors' unquantised
 samples at their exact sample times: what the observer/simulator pair can do), *replay* (the
 injector's frames through the daemon's Core on the log clock) and *live* (real-time injector
 thread and the daemon's Runtime on one virtual bus, timestamps from the bus). The daemon must add
 little to the ideal figure (:data:`ADDED`); the issue's 1 % absolute target depends on the
-observer and its tyre law, and is checked separately (expected to fail with the seed's dry-asphalt
-Burckhardt law against the simulator's Magic Formula tyres).
+observer and its tyre law: it is asserted with the simulated car's calibrated configuration, and
+expected to fail with the seed's dry-asphalt Burckhardt law against the simulator's Magic Formula
+tyres.
 """
 
 from __future__ import annotations

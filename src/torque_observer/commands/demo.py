@@ -232,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
     for w in WHEELS:
         if f"torque_mae_{w}" in e:
             print(f"  torque {w}: mean abs error {e[f'torque_mae_{w}']:6.1f} N m = "
-                  f"{e[f'torque_pct_{w}']:.1f} % of its peak, braking established", file=out)
+                  f"{e[f'torque_pct_{w}']:.2f} % of its peak, braking established", file=out)
     if live.core is not None:
         print("  " + live.core.status_line(0.0, live.overruns).split("; ", 1)[-1], file=out)
     return 0
