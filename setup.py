@@ -9,11 +9,14 @@ installs the pure-Python module instead of failing.
 
 from __future__ import annotations
 
+import glob
 import os
+import shutil
 import sys
 
 from setuptools import setup
 from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
 
 #: Modules compiled with mypyc: pure maths only (no I/O, no third-party imports on the hot path).
 COMPILED = ["src/torque_observer/observer.py"]
@@ -40,6 +43,28 @@ class OptionalBuildExt(build_ext):
             self.extensions = []  # nothing to copy into the source tree or the wheel
 
 
+#: Data files a wheel carries in torque_observer/_data (torque_observer.resources finds them), so
+#: that an installed daemon has its default configuration, DBC, scenarios and unit files.
+DATA = ["dbc/*.dbc", "config/*.yaml", "config/scenarios/*.yaml", "config/systemd/*"]
+
+
+class BuildPyWithData(build_py):
+    """``build_py`` that copies :data:`DATA` into the built package (not in editable mode: there
+    the checkout's own files are used, and no copy may go stale in the source tree)."""
+
+    def run(self) -> None:
+        super().run()
+        if getattr(self, "editable_mode", False):
+            return
+        root = os.path.dirname(os.path.abspath(__file__))
+        for pattern in DATA:
+            for src in sorted(glob.glob(os.path.join(root, pattern))):
+                rel = os.path.relpath(src, root)
+                dst = os.path.join(self.build_lib, "torque_observer", "_data", rel)
+                os.makedirs(os.path.dirname(dst), exist_ok=True)
+                shutil.copyfile(src, dst)
+
+
 def ext_modules() -> list:
     if os.environ.get("TORQUE_OBSERVER_PURE", "") not in ("", "0"):
         _warn("TORQUE_OBSERVER_PURE is set")
@@ -58,4 +83,7 @@ def ext_modules() -> list:
         return []
 
 
-setup(ext_modules=ext_modules(), cmdclass={"build_ext": OptionalBuildExt})
+setup(
+    ext_modules=ext_modules(),
+    cmdclass={"build_ext": OptionalBuildExt, "build_py": BuildPyWithData},
+)

@@ -18,8 +18,9 @@ Wheel loads: ``N``, ``kN``, or ``kg`` (x 9.80665 m/s^2).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING
+
+from .resources import data_path
 
 if TYPE_CHECKING:
     from .config import Reader
@@ -29,7 +30,7 @@ SPEED_UNITS = ("rad/s", "rpm", "km/h", "m/s")
 LOAD_UNITS = ("N", "kN", "kg")
 BRAKE_UNITS = ("",)
 #: The project's own DBC (inputs and outputs), used when ``can.dbc`` / ``can.output_dbc`` are unset.
-PROJECT_DBC = Path(__file__).resolve().parents[2] / "dbc" / "torque_observer.dbc"
+PROJECT_DBC = data_path("dbc/torque_observer.dbc")
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ import yaml
 from .canconfig import CanConfig, read_can
 from .errors import ConfigError
 from .model import SURFACES, Burckhardt, VehicleModel
+from .resources import data_path
 
 DRIVETRAINS = ("awd", "fwd", "rwd")
 _MISSING = object()
@@ -361,4 +362,4 @@ def to_dict(obj: Any) -> Any:
     return obj
 
 
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "config" / "default.yaml"
+DEFAULT_CONFIG = data_path("config/default.yaml")

@@ -37,13 +37,14 @@ from e2e.p02 import e2e_p02_protect
 
 from .errors import DbcError, ScenarioError
 from .model import WHEELS
+from .resources import data_path
 from .sim.scenario import Scenario
 from .sim.sensors import measure_brake, measure_loads, measure_wheel_speeds
 from .sim.vehicle import SimResult, simulate
 
 log = logging.getLogger(__name__)
 
-DEFAULT_DBC = Path(__file__).resolve().parents[2] / "dbc" / "torque_observer.dbc"
+DEFAULT_DBC = data_path("dbc/torque_observer.dbc")
 
 #: The truth CSV's required columns, in order (``brake`` follows them).
 TRUTH_COLUMNS: tuple[str, ...] = (

@@ -19,6 +19,7 @@ import yaml
 
 from ..config import Reader
 from ..errors import ScenarioError
+from ..resources import data_path
 from .driver import DecelerationDriver, Driver, ScriptDriver, ThrottleDriver
 from .params import (
     BrakeParams,
@@ -29,7 +30,7 @@ from .params import (
 )
 from .tyre import SURFACES
 
-SCENARIO_DIR = Path(__file__).resolve().parents[3] / "config" / "scenarios"
+SCENARIO_DIR = data_path("config/scenarios")
 DRIVERS = ("deceleration", "throttle", "script")
 
 
