@@ -660,3 +660,18 @@ def test_degraded_for_settle_time_after_rising_above_low_speed():
     assert settle == pytest.approx(max(10 / 100.0, 2 / cfg.observer.speed_feedback))
     assert deg[(run.t >= cross) & (run.t < cross + settle - 0.011)].all()
     assert not deg[run.t > cross + settle + 0.011].any()
+
+
+def test_numpy_scalars_work_as_python_numbers():
+    """The compiled module checks argument types at the call: numpy's float32 times and bool_
+    brake flags (what indexing a numpy array gives) must give the same estimates as floats and
+    bools."""
+    cfg = cfg_with("fwd", 100.0)
+    a, b = Observer(cfg), Observer(cfg)
+    for k in range(200):
+        t = k / 64.0  # exact in float32
+        om = (80.0 - 0.1 * k, 80.0 - 0.1 * k, 81.0 - 0.1 * k, 81.0 - 0.1 * k)
+        load = np.array([4500.0, 4500.0, 2500.0, 2500.0])
+        ea = a.update(np.float32(t), np.asarray(om, dtype=np.float32), load, np.bool_(k > 100))
+        eb = b.update(t, tuple(float(np.float32(x)) for x in om), tuple(load), k > 100)
+        assert ea == eb

@@ -57,7 +57,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import Final, NamedTuple
+from typing import Final, NamedTuple, SupportsFloat
 
 from .config import Config
 from .model import ROLLING_RESISTANCE_OMEGA0
@@ -623,21 +623,28 @@ class Observer:
 
     def update(
         self,
-        t: float,
+        t: SupportsFloat,
         omega: Sequence[float],
         load: Sequence[float],
-        brake: bool | None = None,
+        brake: object = None,
     ) -> Estimate:
         """Take the wheel-speed sample at time ``t`` [s] and return the estimate at ``t``.
 
         ``omega`` [rad/s] and ``load`` [N] hold four finite values (FL, FR, RL, RR); ``brake`` is
-        the brake status when the bus has one (``None`` when unknown). A sample not later than the
-        previous one changes nothing and returns the previous estimate; a gap longer than
-        ``observer.max_gap`` re-initialises.
+        the brake status when the bus has one (``None`` when unknown; anything with a truth value,
+        numpy's bools too). A sample not later than the previous one changes nothing and returns
+        the previous estimate; a gap longer than ``observer.max_gap`` re-initialises.
         """
-        t = float(t)
-        if not math.isfinite(t):
-            raise ValueError(f"t must be finite, got {t}")
+        # typed loosely on purpose: the compiled module checks argument types at the call, and
+        # numpy scalars (float32 times, bool_ flags) must work as in pure Python
+        tf = float(t)
+        if not math.isfinite(tf):
+            raise ValueError(f"t must be finite, got {tf}")
+        return self._update(tf, omega, load, None if brake is None else bool(brake))
+
+    def _update(
+        self, t: float, omega: Sequence[float], load: Sequence[float], brake: bool | None
+    ) -> Estimate:
         om = _check4("omega", omega)
         fz = _check4("load", load)
         p, s = self.params, self.state
