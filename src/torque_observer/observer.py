@@ -39,8 +39,13 @@ Design choices (each one answers a pitfall of REFERENCE.md s.2):
   (triple pole at ``-speed_feedback``: ``B`` has a rate state too), so a tyre-model error that
   ramps, as in a launch, leaves no steady speed error (a second-order loop left ~0.01 m/s, which
   at 5 m/s is a 30-40 N m phantom). It waits ``free_delay`` after free rolling begins (a released
-  brake's torque takes its hydraulic lag to vanish). Out of free rolling ``B`` decays
+  brake's torque takes its hydraulic lag to vanish), and its bandwidth is capped at 0.2 rad per
+  sample (its update is explicit; 0.4 rad per sample diverged). Out of free rolling ``B`` decays
   (``bias_decay``), as the mismatch in traction says little about braking.
+* **Output smoother** (optional, ``smoothing``/``smoothing_band``; :func:`smooth`). A real tone
+  wheel's pitch error reaches the torques through the tyre slope; the estimates are low-passed
+  for output only, never further than a band from the observer's own value, so a real torque
+  change still passes at once. The observer's states are untouched.
 * **Low speed.** The slip denominator is floored at ``v_floor``, so the model stays finite through
   standstill and reversing; below ``low_speed`` the estimate is flagged ``degraded``, and stays
   so for ``settle_time`` after the speed rises above it, as after an initialisation.
@@ -48,7 +53,9 @@ Design choices (each one answers a pitfall of REFERENCE.md s.2):
   in ``Estimate.reset`` and counted in ``Estimate.resets``.
 
 The step is a pure function of ``(state, params, sample)``; :class:`Observer` only holds state.
-Plain floats (``math``) are used: a four-wheel update is too small for numpy to pay off.
+Plain floats (``math``) are used: a four-wheel update is too small for numpy to pay off. The
+module is compiled with mypyc at install time (``setup.py``); the typing of the hot loops
+(``Floats``, ``Final``) is for that, and the source is also the pure-Python fallback.
 """
 
 from __future__ import annotations
