@@ -31,10 +31,14 @@ test-systemd: $(STAMP)
 	tools/vcan-vm --systemd --venv $(VENV) --results out/vcan-vm-systemd --timeout 900 \
 		--pytest -v -m systemd tests/systemd
 
-# tests/test_compiled.py insists on the compiled observer unless the venv was made pure
+# tests/test_compiled.py insists on the compiled observer where the build can compile (a C
+# compiler and Python.h; .ci/run installs both) unless the venv was made pure
+CAN_COMPILE := $(shell command -v cc >/dev/null 2>&1 && python3 -c "import os, sys, sysconfig; \
+	sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()['include'], 'Python.h')))" \
+	2>/dev/null && echo 1 || echo 0)
+EXPECT_COMPILED ?= $(if $(filter-out 0,$(TORQUE_OBSERVER_PURE)),0,$(CAN_COMPILE))
 test-host: $(STAMP)
-	TORQUE_OBSERVER_EXPECT_COMPILED=$(if $(filter-out 0,$(TORQUE_OBSERVER_PURE)),0,1) \
-		$(PY) -m pytest -m "not vcan and not systemd"
+	TORQUE_OBSERVER_EXPECT_COMPILED=$(EXPECT_COMPILED) $(PY) -m pytest -m "not vcan and not systemd"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests tools
