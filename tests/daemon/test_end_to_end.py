@@ -68,17 +68,27 @@ def rows_to_ticks(rows):
             for r in rows]
 
 
-@pytest.fixture(scope="module")
-def replayed(cfg, db, traffic):
+def replay_figures(cfg, db, traffic):
+    """The traffic through the daemon's replay path; errors of the decoded estimate frames."""
     out: list[can.Message] = []
     run_replay(cfg, traffic.messages, out.append)
     return errors_vs_truth(rows_to_ticks(decode_estimates(db, out)), traffic.truth)
 
 
+def live_figures(cfg, traffic, channel):
+    """The traffic in real time through the daemon on a virtual bus: the run and its errors."""
+    run = run_live(cfg, traffic, channel=channel)
+    return run, errors_vs_truth(run.ticks, traffic.truth)
+
+
+@pytest.fixture(scope="module")
+def replayed(cfg, db, traffic):
+    return replay_figures(cfg, db, traffic)
+
+
 @pytest.fixture(scope="module")
 def live(cfg, traffic):
-    run = run_live(cfg, traffic, channel="to-test-e2e-live")
-    return run, errors_vs_truth(run.ticks, traffic.truth)
+    return live_figures(cfg, traffic, "to-test-e2e-live")
 
 
 def report(name, e):
@@ -144,15 +154,12 @@ def calibrated():
 
 @pytest.fixture(scope="module")
 def replayed_calibrated(calibrated, db, traffic):
-    out: list[can.Message] = []
-    run_replay(calibrated, traffic.messages, out.append)
-    return errors_vs_truth(rows_to_ticks(decode_estimates(db, out)), traffic.truth)
+    return replay_figures(calibrated, db, traffic)
 
 
 @pytest.fixture(scope="module")
 def live_calibrated(calibrated, traffic):
-    run = run_live(calibrated, traffic, channel="to-test-e2e-live-calibrated")
-    return run, errors_vs_truth(run.ticks, traffic.truth)
+    return live_figures(calibrated, traffic, "to-test-e2e-live-calibrated")
 
 
 @pytest.mark.parametrize("path", ["replay", "live"])
