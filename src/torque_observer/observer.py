@@ -581,15 +581,18 @@ def smooth(p: Params, prev: Smoothed | None, s: State, restart: bool) -> Smoothe
     torque = [0.0, 0.0, 0.0, 0.0]
     force = [0.0, 0.0, 0.0, 0.0]
     for i in range(4):
-        x = x_t[i]
-        y = p_t[i] + a * (x - p_t[i])
-        torque[i] = x - band_t if y < x - band_t else x + band_t if y > x + band_t else y
-        x = x_f[i]
-        y = p_f[i] + a * (x - p_f[i])
-        force[i] = x - band_f if y < x - band_f else x + band_f if y > x + band_f else y
+        torque[i] = _follow(p_t[i], x_t[i], a, band_t)
+        force[i] = _follow(p_f[i], x_f[i], a, band_f)
     return Smoothed(
         s.t, (torque[0], torque[1], torque[2], torque[3]), (force[0], force[1], force[2], force[3])
     )
+
+
+def _follow(y: float, x: float, a: float, band: float) -> float:
+    """One smoother step: ``y`` moved by the share ``a`` towards ``x``, then kept within ``band``
+    of ``x``."""
+    y += a * (x - y)
+    return x - band if y < x - band else x + band if y > x + band else y
 
 
 def _check4(name: str, values: Sequence[float]) -> Vec4:
