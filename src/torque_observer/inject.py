@@ -35,16 +35,16 @@ import cantools
 import numpy as np
 from e2e.p02 import e2e_p02_protect
 
+from .canconfig import PROJECT_DBC
 from .errors import DbcError, ScenarioError
 from .model import WHEELS
-from .resources import data_path
 from .sim.scenario import Scenario
 from .sim.sensors import measure_brake, measure_loads, measure_wheel_speeds
 from .sim.vehicle import SimResult, simulate
 
 log = logging.getLogger(__name__)
 
-DEFAULT_DBC = data_path("dbc/torque_observer.dbc")
+DEFAULT_DBC = PROJECT_DBC  #: the project's DBC (one definition: canconfig)
 
 #: The truth CSV's required columns, in order (``brake`` follows them).
 TRUTH_COLUMNS: tuple[str, ...] = (
