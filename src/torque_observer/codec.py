@@ -525,6 +525,7 @@ COUNTERS16: tuple[str, ...] = (
     "resets", "overruns", "clock_jumps", "grid_anchors",
     *(f"rejects[{i}]" for i in range(len(Reject))), "grid_backlog",
     "time_invalid", "time_backward", "time_future", "zero_stamps", "time_resets", "frame_faults",
+    "estimates_beyond",
 )
 
 

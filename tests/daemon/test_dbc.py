@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from torque_observer import e2e
 from torque_observer.codec import (
+    COUNTERS16,
     OUTPUT_SIGNALS,
     ObserverState,
     OutputEncoder,
@@ -117,6 +118,20 @@ def test_golden_status_frames(db):
     later = [db.decode_message(0x203, bytes(f.data), decode_choices=True)
              for _ in range(5) for f in enc.status_frames(s, 1.0)][-1]
     assert later["CounterIdA"] == "RejectWheelAccel" and later["CounterValueA"] == 70000 % 65536
+
+
+def test_counter_ids_name_every_16_bit_counter(db):
+    """The CounterId value tables name each of COUNTERS16 in its order, so `cantools decode`
+    says which counter a page-3 value is (a counter added in code only would show as a bare
+    number, one added in the DBC only would name the wrong one)."""
+    status = db.get_message_by_name("ObserverStatus")
+    for side in ("A", "B"):
+        choices = {int(k): str(v) for k, v in status.get_signal_by_name(f"CounterId{side}")
+                   .choices.items()}
+        assert sorted(choices) == list(range(len(COUNTERS16)))
+        named = [choices[i].lower() for i in sorted(choices) if not choices[i].startswith("Reject")]
+        assert named == [n.replace("_", "") for n in COUNTERS16 if not n.startswith("rejects[")]
+    assert choices[COUNTERS16.index("estimates_beyond")] == "EstimatesBeyond"
 
 
 def test_output_crc_matches_cantools_profile2(db):

@@ -37,7 +37,7 @@ from hypothesis import HealthCheck, settings
 from hypothesis.stateful import RuleBasedStateMachine, invariant, precondition, rule
 
 from torque_observer import e2e
-from torque_observer.codec import Mapping, resolve
+from torque_observer.codec import COUNTERS16, Mapping, resolve
 from torque_observer.config import DEFAULT_CONFIG, Config, parse_config
 from torque_observer.merge import merge
 from torque_observer.plausibility import Reject, check_loads
@@ -465,3 +465,7 @@ def test_an_estimate_beyond_the_cars_physics_is_never_valid(inputs):
     core.tick(now)
     assert core.last.valid
     assert core.stats.estimates_beyond == 3
+    # and it is said: on ObserverStatus page 3 (16-bit counter "EstimatesBeyond") and in STATUS=
+    index = COUNTERS16.index("estimates_beyond")
+    assert core.status(now).counter16(index) == 3
+    assert "estimates beyond physics 3" in core.status_line(now)
