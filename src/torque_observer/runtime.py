@@ -549,8 +549,8 @@ class Core:
                 f"rejects {sum(s.rejects)}"
                 f"{f' ({by_reason})' if by_reason else ''}{memory}, error frames "
                 f"{s.error_frames}, tx drops {s.tx_drops}, overruns {overruns}, resets "
-                f"{s.resets}, clock jumps {s.clock_jumps}, grid anchors {s.grid_anchors}, estimates "
-                f"beyond physics {s.estimates_beyond}")
+                f"{s.resets}, clock jumps {s.clock_jumps}, grid anchors {s.grid_anchors}, "
+                f"estimates beyond physics {s.estimates_beyond}")
 
 
 def open_bus(
