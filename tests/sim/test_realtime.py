@@ -29,8 +29,43 @@ def buses():  # type: ignore[no-untyped-def]
     rx.shutdown()
 
 
-def test_frames_arrive_on_schedule(short_traffic, buses) -> None:  # type: ignore[no-untyped-def]
-    tx, rx = buses
+#: [s] the machine's wake-up lateness (a probe thread's mean overshoot of a 1 ms sleep) above
+#: which a run says nothing about the pacing: the scheduler, not the sender, decides then
+PROBE_LATENESS = 0.5e-3
+#: runs of the traffic: a busy moment of a shared machine spoils one run, not the next
+ATTEMPTS = 3
+
+
+class WakeProbe:
+    """A thread that sleeps 1 ms again and again and records how late it wakes: how promptly
+    this machine, at this moment, lets a sleeping thread of this process run again."""
+
+    def __init__(self) -> None:
+        self.late: list[float] = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            t0 = time.perf_counter()
+            time.sleep(1e-3)
+            self.late.append(time.perf_counter() - t0 - 1e-3)
+
+    def __enter__(self) -> WakeProbe:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.late)) if self.late else float("inf")
+
+
+def paced_run(tx, rx, traffic):  # type: ignore[no-untyped-def]
+    """One run: the send statistics, the receiver's (arrival time, ID, data), the probe."""
     arrivals: list[tuple[float, int, bytes]] = []
     done = threading.Event()
 
@@ -45,9 +80,31 @@ def test_frames_arrive_on_schedule(short_traffic, buses) -> None:  # type: ignor
 
     th = threading.Thread(target=receive, daemon=True)
     th.start()
-    stats = send_realtime(tx, short_traffic)
+    with WakeProbe() as probe:
+        stats = send_realtime(tx, traffic)
     done.set()
     th.join(timeout=2.0)
+    return stats, arrivals, probe
+
+
+def test_frames_arrive_on_schedule(short_traffic, buses) -> None:  # type: ignore[no-untyped-def]
+    """The frames leave and arrive on their schedule, judged on a run where the machine woke a
+    sleeping thread promptly (the precondition, measured beside the run); a loaded moment is
+    run again, and a machine that never was prompt fails as a precondition, not as pacing."""
+    tx, rx = buses
+    probes = []
+    for _ in range(ATTEMPTS):
+        stats, arrivals, probe = paced_run(tx, rx, short_traffic)
+        probes.append(probe.mean)
+        if probe.mean <= PROBE_LATENESS:
+            break
+    else:
+        pytest.fail("precondition not met (machine too loaded; not a pacing result): a 1 ms "
+                    f"sleep woke {', '.join(f'{p * 1e3:.2f}' for p in probes)} ms late on "
+                    f"average in {ATTEMPTS} runs (at most {PROBE_LATENESS * 1e3:g} ms); the "
+                    f"sender was {stats.mean_error * 1e3:.2f} ms late in the last")
+    print(f"precondition: a 1 ms sleep woke {probes[-1] * 1e3:.3f} ms late on average "
+          f"(run {len(probes)}); sender {stats.mean_error * 1e3:.3f} ms late on average")
     msgs = short_traffic.messages
     assert stats.sent == len(msgs) == len(arrivals)
     assert stats.errors == 0
