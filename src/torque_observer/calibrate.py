@@ -336,91 +336,130 @@ def fit(
     min_speed: float = 5.0,
     max_slip: float = 0.5, prior_weight: float = 0.3,
 ) -> Fit:
-    """Fit ``c1, c2, c3`` per axle (and optionally ``R0``, ``kz``) to the run ``s``.
+    """Fit ``c1, c2, c3`` per axle (and optionally ``R0`` and the eq. 4 factor) to the run ``s``.
 
     One run usually covers a few operating points (a steady stop: zero and one braking slip), where
     the three coefficients are not separately identifiable; a weak prior towards the configured
     law (``prior_weight`` per coefficient, on log c1, log c2 and c3) decides what the data leave
     open, and costs next to nothing where the data speak.
     """
+    return fit_drives([(s, cfg, 1.0)], cfg, fit_radius=fit_radius, fit_factor=fit_factor,
+                      min_speed=min_speed, max_slip=max_slip, prior_weight=prior_weight)
+
+
+def fit_drives(
+    drives: Sequence[tuple[Samples, Config, float]], prior: Config, *,
+    fit_radius: bool = False, fit_factor: bool = False, min_speed: float = 5.0,
+    max_slip: float = 0.5, prior_weight: float = 0.3,
+) -> Fit:
+    """One law per axle (and optionally one relative ``R0`` and one eq. 4 factor) over several
+    drives: the one fitter, which :func:`fit` calls with one drive.
+
+    ``drives``: each drive's samples, its configuration (its car's radius, inertia, rolling
+    resistance) and its weight. A drive's residuals are scaled so that its share of the fit is
+    its weight's share, whatever its length (with one drive the scale is 1: the single-drive
+    fit). The prior pulls towards ``prior``'s law; the returned RMS and R^2 are over all used
+    samples, unweighted; ``slip``, ``mu`` and ``used`` are the drives' stacked.
+    """
     from .extras import require
 
     require("scipy", what="calibrate")
     from scipy.optimize import least_squares
 
-    domega = wheel_acceleration(s.t, s.omega)
-    base = usable(s, min_speed)
-    r0_0, kz_0, fa_0 = cfg.vehicle.free_radius, cfg.vehicle.vertical_stiffness, _rr_factor(cfg)
-    g0, mu0 = _slip_mu(s, domega, cfg, r0_0, kz_0, fa_0)
-    base &= np.abs(g0) <= max_slip
-    if base.sum() < 20:
-        raise CalibrationError(f"only {int(base.sum())} usable wheel samples (need 20): the run "
-                               f"needs more time above {min_speed:g} m/s outside torque steps")
-    laws = (cfg.tire.front, cfg.tire.rear)
+    if not drives:
+        raise CalibrationError("no drive to fit")
+    prep = []
+    for s, cfg, w in drives:
+        domega = wheel_acceleration(s.t, s.omega)
+        base = usable(s, min_speed)
+        g0, mu0 = _slip_mu(s, domega, cfg, cfg.vehicle.free_radius,
+                           cfg.vehicle.vertical_stiffness, _rr_factor(cfg))
+        base &= np.abs(g0) <= max_slip
+        prep.append((s, cfg, w, domega, base, g0, mu0))
+    n_all = sum(int(p[4].sum()) for p in prep)
+    if n_all < 20:
+        which = "the run needs" if len(drives) == 1 else "the drives need"
+        raise CalibrationError(f"only {n_all} usable wheel samples (need 20): {which} more "
+                               f"time above {min_speed:g} m/s outside torque steps")
+    w_all = sum(p[2] for p in prep if p[4].any())
+    scale = [math.sqrt(p[2] / w_all * n_all / int(p[4].sum())) if p[4].any() else 0.0
+             for p in prep]
+    laws = (prior.tire.front, prior.tire.rear)
+    fa_0 = _rr_factor(prior)
     x0 = [laws[0].c1, laws[0].c2, laws[0].c3, laws[1].c1, laws[1].c2, laws[1].c3]
     lo = [0.05, 1.0, 0.0] * 2
-    hi = [2.5, 500.0, 1.5] * 2  # c3 beyond ~1.5 is no tyre (presets: 0 .. 0.67)
+    hi = [2.5, 500.0, 1.5] * 2
     if fit_radius:
-        x0 += [1.0]  # relative R0 (kz kept: it would also move the lever arm Rl)
-        lo += [0.97]
-        hi += [1.03]
+        x0, lo, hi = [*x0, 1.0], [*lo, 0.97], [*hi, 1.03]
     if fit_factor:
-        x0 += [fa_0]  # the rolling radius' share of the deflection (eq. 4)
-        lo += [0.0]
-        hi += [1.0]
-    axle_idx = np.array(AXLE_OF)
+        x0, lo, hi = [*x0, fa_0], [*lo, 0.0], [*hi, 1.0]
 
-    def unpack(
-        x: Sequence[float] | np.ndarray,
-    ) -> tuple[Burckhardt, Burckhardt, float, float, float]:
-        f = Burckhardt(x[0], x[1], x[2])
-        r = Burckhardt(x[3], x[4], x[5])
+    Vector = Sequence[float] | np.ndarray
+
+    def unpack(x: Vector) -> tuple[Burckhardt, Burckhardt, float, float | None]:
         k = 6
-        r0, fa = r0_0, fa_0
+        rel = 1.0
+        fa = None
         if fit_radius:
-            r0, k = r0_0 * x[k], k + 1
+            rel, k = float(x[k]), k + 1
         if fit_factor:
             fa = float(x[k])
-        return f, r, r0, kz_0, fa
+        return Burckhardt(x[0], x[1], x[2]), Burckhardt(x[3], x[4], x[5]), rel, fa
 
-    def residuals(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
-        f, r, r0, kz, fa = unpack(x)
-        g, mu = _slip_mu(s, domega, cfg, r0, kz, fa) if fit_radius or fit_factor else (g0, mu0)
-        out = []
-        for i in range(4):
-            law = f if axle_idx[i] == 0 else r
-            m = mask[:, i]
-            out.append(friction_array(g[m, i], law) - mu[m, i])
+    def slip_mu(x: Vector, p: tuple[Any, ...]) -> tuple[np.ndarray, np.ndarray]:
+        s, cfg, _, domega, _, g0, mu0 = p
+        if not (fit_radius or fit_factor):
+            return g0, mu0
+        _, _, rel, fa = unpack(x)
+        return _slip_mu(s, domega, cfg, cfg.vehicle.free_radius * rel,
+                        cfg.vehicle.vertical_stiffness, _rr_factor(cfg) if fa is None else fa)
+
+    def drive_residuals(x: Vector, p: tuple[Any, ...]) -> list[np.ndarray]:
+        f, r, _, _ = unpack(x)
+        g, mu = slip_mu(x, p)
+        base = p[4]
+        return [friction_array(g[base[:, i], i], f if AXLE_OF[i] == 0 else r)
+                - mu[base[:, i], i] for i in range(4)]
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        out = [sc * e for p, sc in zip(prep, scale, strict=True)
+               for e in drive_residuals(x, p)]
         if prior_weight > 0:
             out.append(_prior_residuals(x, laws, prior_weight))
         return np.concatenate(out)
 
     x0a = np.clip(np.array(x0, dtype=float), lo, hi)
     sol = least_squares(residuals, x0a, bounds=(lo, hi), loss="soft_l1", f_scale=0.02,
-                        args=(base,), x_scale="jac")
-    f, r, r0, kz, fa = unpack(sol.x)
-    g, mu = _slip_mu(s, domega, cfg, r0, kz, fa)
-    res_all = residuals(sol.x, base)[: int(base.sum())]
-    mu_used = np.concatenate([mu[base[:, i], i] for i in range(4)])
-    prior = np.concatenate([
-        friction_array(g0[base[:, i], i], laws[AXLE_OF[i]]) - mu0[base[:, i], i] for i in range(4)])
-    mu0_used = np.concatenate([mu0[base[:, i], i] for i in range(4)])
+                        x_scale="jac")
+    f, r, rel, fa = unpack(sol.x)
+    per = [drive_residuals(sol.x, p) for p in prep]
+    mus = []
+    for p in prep:
+        _, mu = slip_mu(sol.x, p)
+        mus.append([mu[p[4][:, i], i] for i in range(4)])
+    res_all = np.concatenate([e for d in per for e in d])
+    mu_used = np.concatenate([m for d in mus for m in d])
+    prior_res = np.concatenate([
+        friction_array(p[5][p[4][:, i], i], laws[AXLE_OF[i]]) - p[6][p[4][:, i], i]
+        for p in prep for i in range(4)])
+    mu0_used = np.concatenate([p[6][p[4][:, i], i] for p in prep for i in range(4)])
     rms_axle, r2_axle = [], []
     for a in (0, 1):
-        wi = [i for i in range(4) if AXLE_OF[i] == a]
-        law = f if a == 0 else r
-        ra = np.concatenate([friction_array(g[base[:, i], i], law) - mu[base[:, i], i] for i in wi])
-        ya = np.concatenate([mu[base[:, i], i] for i in wi])
+        ra = np.concatenate([d[i] for d in per for i in range(4) if AXLE_OF[i] == a])
+        ya = np.concatenate([m[i] for m in mus for i in range(4) if AXLE_OF[i] == a])
         rms_axle.append(float(np.sqrt(np.mean(ra**2))) if ra.size else math.nan)
         r2_axle.append(_r2(ra, ya) if ra.size else math.nan)
+    stacked = [slip_mu(sol.x, p) for p in prep]
     return Fit(
-        front=f, rear=r, free_radius=r0, vertical_stiffness=kz,
+        front=f, rear=r, free_radius=prior.vehicle.free_radius * rel,
+        vertical_stiffness=prior.vehicle.vertical_stiffness,
         rms=float(np.sqrt(np.mean(res_all**2))), r2=_r2(res_all, mu_used),
         rms_axle=(rms_axle[0], rms_axle[1]), r2_axle=(r2_axle[0], r2_axle[1]),
-        n_used=int(base.sum()), fit_radius=fit_radius, rolling_radius_factor=fa,
-        fit_factor=fit_factor,
-        prior_rms=float(np.sqrt(np.mean(prior**2))), prior_r2=_r2(prior, mu0_used),
-        slip=g, mu=mu, used=base,
+        n_used=n_all, fit_radius=fit_radius,
+        rolling_radius_factor=fa_0 if fa is None else fa, fit_factor=fit_factor,
+        prior_rms=float(np.sqrt(np.mean(prior_res**2))), prior_r2=_r2(prior_res, mu0_used),
+        slip=np.vstack([g for g, _ in stacked]), mu=np.vstack([m for _, m in stacked]),
+        used=np.vstack([p[4] for p in prep]),
     )
 
 

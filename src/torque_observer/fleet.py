@@ -42,11 +42,11 @@ from typing import Any
 import numpy as np
 
 from . import metrics
-from .calibrate import AXLE_OF, AXLES, Fit, LogQuality, Samples
+from .calibrate import AXLE_OF, AXLES, Fit, LogQuality, Samples, fit_drives
 from .config import Config
 from .errors import CalibrationError, EngineError, ManifestError, TorqueObserverError
 from .files import output_dir, write_text
-from .model import WHEELS, Burckhardt, friction_array
+from .model import WHEELS, friction_array
 
 #: manifest columns: ``log`` is required; ``truth`` and ``config`` may be empty (no truth; the
 #: command's ``--config``); ``weight`` > 0 (default 1) weighs the drive in a fleet fit; ``name``
@@ -575,126 +575,6 @@ def _parquet(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
 
 
 # ------------------------------------------------------------------------- the fleet fit
-
-
-def fit_drives(
-    drives: Sequence[tuple[Samples, Config, float]], prior: Config, *,
-    fit_radius: bool = False, fit_factor: bool = False, min_speed: float = 5.0,
-    max_slip: float = 0.5, prior_weight: float = 0.3,
-) -> Fit:
-    """One law per axle (and optionally one relative ``R0`` and one eq. 4 factor) over several
-    drives, as :func:`torque_observer.calibrate.fit` fits one.
-
-    ``drives``: each drive's samples, its configuration (its car's radius, inertia, rolling
-    resistance) and its weight. A drive's residuals are scaled so that its share of the fit is
-    its weight's share, whatever its length (with one drive the scale is 1: the single-drive
-    fit). The prior pulls towards ``prior``'s law; the returned RMS and R^2 are over all used
-    samples, unweighted; ``slip``, ``mu`` and ``used`` are the drives' stacked.
-    """
-    from scipy.optimize import least_squares
-
-    from .calibrate import (
-        _prior_residuals,
-        _r2,
-        _rr_factor,
-        _slip_mu,
-        usable,
-        wheel_acceleration,
-    )
-
-    if not drives:
-        raise CalibrationError("no drive to fit")
-    prep = []
-    for s, cfg, w in drives:
-        domega = wheel_acceleration(s.t, s.omega)
-        base = usable(s, min_speed)
-        g0, mu0 = _slip_mu(s, domega, cfg, cfg.vehicle.free_radius,
-                           cfg.vehicle.vertical_stiffness, _rr_factor(cfg))
-        base &= np.abs(g0) <= max_slip
-        prep.append((s, cfg, w, domega, base, g0, mu0))
-    n_all = sum(int(p[4].sum()) for p in prep)
-    if n_all < 20:
-        raise CalibrationError(f"only {n_all} usable wheel samples over the drives (need 20)")
-    w_all = sum(p[2] for p in prep if p[4].any())
-    scale = [math.sqrt(p[2] / w_all * n_all / int(p[4].sum())) if p[4].any() else 0.0
-             for p in prep]
-    laws = (prior.tire.front, prior.tire.rear)
-    fa_0 = _rr_factor(prior)
-    x0 = [laws[0].c1, laws[0].c2, laws[0].c3, laws[1].c1, laws[1].c2, laws[1].c3]
-    lo = [0.05, 1.0, 0.0] * 2
-    hi = [2.5, 500.0, 1.5] * 2
-    if fit_radius:
-        x0, lo, hi = [*x0, 1.0], [*lo, 0.97], [*hi, 1.03]
-    if fit_factor:
-        x0, lo, hi = [*x0, fa_0], [*lo, 0.0], [*hi, 1.0]
-
-    Vector = Sequence[float] | np.ndarray
-
-    def unpack(x: Vector) -> tuple[Burckhardt, Burckhardt, float, float | None]:
-        k = 6
-        rel = 1.0
-        fa = None
-        if fit_radius:
-            rel, k = float(x[k]), k + 1
-        if fit_factor:
-            fa = float(x[k])
-        return Burckhardt(x[0], x[1], x[2]), Burckhardt(x[3], x[4], x[5]), rel, fa
-
-    def slip_mu(x: Vector, p: tuple[Any, ...]) -> tuple[np.ndarray, np.ndarray]:
-        s, cfg, _, domega, _, g0, mu0 = p
-        if not (fit_radius or fit_factor):
-            return g0, mu0
-        _, _, rel, fa = unpack(x)
-        return _slip_mu(s, domega, cfg, cfg.vehicle.free_radius * rel,
-                        cfg.vehicle.vertical_stiffness, _rr_factor(cfg) if fa is None else fa)
-
-    def drive_residuals(x: Vector, p: tuple[Any, ...]) -> list[np.ndarray]:
-        f, r, _, _ = unpack(x)
-        g, mu = slip_mu(x, p)
-        base = p[4]
-        return [friction_array(g[base[:, i], i], f if AXLE_OF[i] == 0 else r)
-                - mu[base[:, i], i] for i in range(4)]
-
-    def residuals(x: np.ndarray) -> np.ndarray:
-        out = [sc * e for p, sc in zip(prep, scale, strict=True)
-               for e in drive_residuals(x, p)]
-        if prior_weight > 0:
-            out.append(_prior_residuals(x, laws, prior_weight))
-        return np.concatenate(out)
-
-    x0a = np.clip(np.array(x0, dtype=float), lo, hi)
-    sol = least_squares(residuals, x0a, bounds=(lo, hi), loss="soft_l1", f_scale=0.02,
-                        x_scale="jac")
-    f, r, rel, fa = unpack(sol.x)
-    per = [drive_residuals(sol.x, p) for p in prep]
-    mus = []
-    for p in prep:
-        _, mu = slip_mu(sol.x, p)
-        mus.append([mu[p[4][:, i], i] for i in range(4)])
-    res_all = np.concatenate([e for d in per for e in d])
-    mu_used = np.concatenate([m for d in mus for m in d])
-    prior_res = np.concatenate([
-        friction_array(p[5][p[4][:, i], i], laws[AXLE_OF[i]]) - p[6][p[4][:, i], i]
-        for p in prep for i in range(4)])
-    mu0_used = np.concatenate([p[6][p[4][:, i], i] for p in prep for i in range(4)])
-    rms_axle, r2_axle = [], []
-    for a in (0, 1):
-        ra = np.concatenate([d[i] for d in per for i in range(4) if AXLE_OF[i] == a])
-        ya = np.concatenate([m[i] for m in mus for i in range(4) if AXLE_OF[i] == a])
-        rms_axle.append(float(np.sqrt(np.mean(ra**2))) if ra.size else math.nan)
-        r2_axle.append(_r2(ra, ya) if ra.size else math.nan)
-    stacked = [slip_mu(sol.x, p) for p in prep]
-    return Fit(
-        front=f, rear=r, free_radius=prior.vehicle.free_radius * rel,
-        vertical_stiffness=prior.vehicle.vertical_stiffness,
-        rms=float(np.sqrt(np.mean(res_all**2))), r2=_r2(res_all, mu_used),
-        rms_axle=(rms_axle[0], rms_axle[1]), r2_axle=(r2_axle[0], r2_axle[1]),
-        n_used=n_all, fit_radius=fit_radius,
-        rolling_radius_factor=fa_0 if fa is None else fa, fit_factor=fit_factor,
-        prior_rms=float(np.sqrt(np.mean(prior_res**2))), prior_r2=_r2(prior_res, mu0_used),
-        slip=np.vstack([g for g, _ in stacked]), mu=np.vstack([m for _, m in stacked]),
-        used=np.vstack([p[4] for p in prep]),
-    )
 
 
 def drive_residual(fit_: Fit, s: Samples, cfg: Config, min_speed: float = 5.0,

@@ -62,7 +62,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if fleet.requested(args):
-        # one law over many drives (torque_observer.fleet.fit_drives), each drive's fit beside it
+        # one law over many drives (calibrate.fit_drives), each drive's fit beside it
         fleet.refuse(args, "calibrate", LOG=args.log, **{
             "--truth": args.truth, "-o": args.output, "--plots": args.plots})
         if not args.out_dir:
