@@ -85,6 +85,10 @@ OPTIONAL_OUTPUT_SIGNALS: dict[str, tuple[str, ...]] = {
         "ModelMismatch", "AccelAided", "TorqueSigma_Front", "TorqueSigma_Rear",
         "FrictionScale_Front", "FrictionScale_Rear", "RoadGrade",
     ),
+    "EstimateAdaptation": (
+        "EstimateAdaptation_CRC", "EstimateAdaptation_Counter", "AdaptationValid",
+        "RadiusScale_Front", "RadiusScale_Rear",
+    ),
 }
 
 
@@ -598,6 +602,7 @@ class Published:
     grade: float = 0.0
     mismatch: bool = False
     aided: bool = False
+    radius: tuple[float, float] = (1.0, 1.0)  #: adapted free-radius scales (front, rear) [-]
 
 
 def _age_ms(age: float) -> int:
@@ -682,6 +687,7 @@ class OutputEncoder:
         self._torque_lim = [self._limits[("WheelTorqueEstimate", f"Torque_{w}")] for w in WHEELS]
         self._force_lim = [self._limits[("TireForceEstimate", f"Force_{w}")] for w in WHEELS]
         self.confidence = "EstimateConfidence" in self.messages
+        self.adaptation = "EstimateAdaptation" in self.messages
 
     @property
     def frame_ids(self) -> list[int]:
@@ -751,6 +757,15 @@ class OutputEncoder:
             }, p.t))
         if self.confidence:  # before the speed frame, which closes a tick for a reader
             frames.append(self._frame("EstimateConfidence", self._confidence(p), p.t))
+        if self.adaptation:
+            lim = self._limits
+            frames.append(self._frame("EstimateAdaptation", {
+                "AdaptationValid": v,
+                "RadiusScale_Front": self._clamp(
+                    lim[("EstimateAdaptation", "RadiusScale_Front")], float(p.radius[0]))[0],
+                "RadiusScale_Rear": self._clamp(
+                    lim[("EstimateAdaptation", "RadiusScale_Rear")], float(p.radius[1]))[0],
+            }, p.t))
         frames.append(self._frame("VehicleSpeedEstimate", {
             "SpeedValid": v, "SpeedDegraded": d, "ObserverReset": int(p.reset),
             "VehicleSpeed": p.speed,
@@ -873,7 +888,8 @@ def decode_estimates(db: Database, frames: Sequence[can.Message]) -> list[dict[s
     Each row: ``time``, ``valid`` (all frames of the cycle valid), ``speed``, ``torque_FL`` ...
     ``force_RR``, from the most recent frame of each kind, and where the DBC has
     EstimateConfidence ``sigma_front``, ``sigma_rear`` [N m], ``friction_front``,
-    ``friction_rear``, ``grade_pct``, ``mismatch``, ``aided``. Used by tests and ``evaluate``.
+    ``friction_rear``, ``grade_pct``, ``mismatch``, ``aided``, and where it has
+    EstimateAdaptation ``radius_front``, ``radius_rear``. Used by tests and ``evaluate``.
     """
     rows = []
     cur: dict[str, Any] = {}
@@ -884,7 +900,7 @@ def decode_estimates(db: Database, frames: Sequence[can.Message]) -> list[dict[s
         except KeyError:
             continue
         if msg.name not in ("WheelTorqueEstimate", "TireForceEstimate", "VehicleSpeedEstimate",
-                            "EstimateConfidence"):
+                            "EstimateConfidence", "EstimateAdaptation"):
             continue
         d = cast(dict[str, Any], msg.decode(bytes(m.data), decode_choices=False))
         if msg.name == "WheelTorqueEstimate":
@@ -905,6 +921,9 @@ def decode_estimates(db: Database, frames: Sequence[can.Message]) -> list[dict[s
             cur["grade_pct"] = d["RoadGrade"]
             cur["mismatch"] = bool(d["ModelMismatch"])
             cur["aided"] = bool(d["AccelAided"])
+        elif msg.name == "EstimateAdaptation":
+            cur["radius_front"] = d["RadiusScale_Front"]
+            cur["radius_rear"] = d["RadiusScale_Rear"]
         else:
             row = dict(cur)
             row["time"] = m.timestamp

@@ -110,6 +110,11 @@ class ObserverConfig:
     #: in traction (docs/design.md s.7); 0: off
     friction_time: float = 0.0
     friction_force: float = 0.05  #: [-] ... above this driven-axle force / (M g)
+    #: [s] time constant of the driven axle's free-radius scale against the undriven axle's,
+    #: adapted from the speed loop's bias while both roll nearly free (docs/design.md s.7); 0: off
+    radius_time: float = 0.0
+    radius_force: float = 0.04  #: [-] ... below this driven-axle force / (M g)
+    radius_max: float = 0.05  #: [-] ... within 1 +- this
     aiding: bool = True  #: use the accelerometer (can.inputs.acceleration) when there is one
     #: [m/s^2] the accelerometer's offset, calibrated standing on the flat
     accel_offset: float = 0.0
@@ -216,6 +221,9 @@ class Config:
                 free_delay=o.free_delay,
                 friction_time=o.friction_time,
                 friction_force=o.friction_force,
+                radius_time=o.radius_time,
+                radius_force=o.radius_force,
+                radius_max=o.radius_max,
             ),
             aid=AidParams(
                 enabled=o.aiding, offset=o.accel_offset, offset_sigma=o.accel_offset_sigma,
@@ -310,6 +318,9 @@ def _read_observer(r: Reader) -> ObserverConfig:
         smoothing_band=r.number("smoothing_band", d.smoothing_band, gt=0, le=10_000),
         friction_time=r.number("friction_time", d.friction_time, ge=0, le=3600),
         friction_force=r.number("friction_force", d.friction_force, gt=0, le=1),
+        radius_time=r.number("radius_time", d.radius_time, ge=0, le=3600),
+        radius_force=r.number("radius_force", d.radius_force, gt=0, le=1),
+        radius_max=r.number("radius_max", d.radius_max, gt=0, le=0.2),
         aiding=r.boolean("aiding", d.aiding),
         accel_offset=r.number("accel_offset", d.accel_offset, ge=-5, le=5),
         accel_offset_sigma=r.number("accel_offset_sigma", d.accel_offset_sigma, ge=0, le=5),

@@ -180,6 +180,33 @@ class Run:
     sigma: np.ndarray | None = None
     friction: np.ndarray | None = None
     mismatch: np.ndarray | None = None
+    #: EstimateAdaptation (NaN where the output DBC has none): free-radius scales (n, 2)
+    radius: np.ndarray | None = None
+
+
+def radius_ratio_error(run: Run) -> np.ndarray:
+    """The observer's front/rear rolling-radius ratio against the truth's, less 1 [-], at each
+    estimate (n,): the configured radii (eq. 4) at the true loads, times the adapted free-radius
+    scales, against the simulator's ``rolling_radius_*``; NaN without those or a config."""
+    n = len(run.t)
+    if run.config is None or run.radius is None or "rolling_radius_FL" not in run.truth:
+        return np.full(n, math.nan)
+    v = run.config.vehicle
+    tt = run.truth["time"]
+
+    def at(key: str) -> np.ndarray:
+        return np.interp(run.t, tt, np.asarray(run.truth[key], dtype=float))
+
+    def mean(a: str, b: str) -> np.ndarray:
+        return 0.5 * (at(a) + at(b))
+
+    rr_f = run.radius[:, 0] * v.free_radius - v.rolling_radius_factor * mean(
+        "load_FL", "load_FR") / v.vertical_stiffness
+    rr_r = run.radius[:, 1] * v.free_radius - v.rolling_radius_factor * mean(
+        "load_RL", "load_RR") / v.vertical_stiffness
+    true = mean("rolling_radius_FL", "rolling_radius_FR") / mean(
+        "rolling_radius_RL", "rolling_radius_RR")
+    return np.asarray((rr_f / rr_r) / true - 1.0)
 
 
 def align(
@@ -220,6 +247,8 @@ def align(
         friction=np.column_stack([col("friction_front"), col("friction_rear")]) if rows
         else np.zeros((0, 2)),
         mismatch=np.array([bool(r.get("mismatch", False)) for r in rows], dtype=bool),
+        radius=np.column_stack([col("radius_front"), col("radius_rear")]) if rows
+        else np.zeros((0, 2)),
     )
 
 

@@ -49,7 +49,7 @@ from .sim.sensors import (
     measure_wheel_speeds,
     specific_force,
 )
-from .sim.vehicle import SimResult, simulate
+from .sim.vehicle import SimResult, rolling_radii, simulate
 
 log = logging.getLogger(__name__)
 
@@ -233,6 +233,9 @@ def _truth(sim: SimResult, rate: float) -> dict[str, np.ndarray]:
                      ("force", sim.force)):
         for w in range(4):
             truth[f"{key}_{WHEELS[w]}"] = arr[sl, w]
+    radii = rolling_radii(sim.params, sim.load)
+    for w in range(4):
+        truth[f"rolling_radius_{WHEELS[w]}"] = radii[sl, w]
     truth["brake"] = sim.brake[sl]
     truth["dvx_dt"] = sim.ax[sl]
     truth["specific_force"] = specific_force(sim)[sl]

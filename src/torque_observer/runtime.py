@@ -490,7 +490,7 @@ class Core:
                                      "invalid: %.2f m/s, %s N m, %s N", speed, est.torque,
                                      est.force)
             raw = (now, valid, est.degraded, self._reset_pending, speed, est.torque, est.force,
-                   est.sigma, est.scale, est.grade, est.mismatch, est.aided)
+                   est.sigma, est.scale, est.grade, est.mismatch, est.aided, est.radius)
         self._reset_pending = False
         frames: list[can.Message] = []
         if self.encoder is not None:

@@ -44,6 +44,7 @@ def test_errors_carry_key_paths_all_at_once() -> None:
     data["sensors"]["frames"]["cycle_times"] = {"WheelSpeeds": -1}
     data["surface"] = "lava"
     data["friction_scale"] = {"front": 0}
+    data["radius_scale"] = {"rear": 1.5, "middle": 1.0}
     data["seed"] = -3
     with pytest.raises(ScenarioError) as exc:
         parse_scenario(data, source="bad.yaml")
@@ -51,7 +52,7 @@ def test_errors_carry_key_paths_all_at_once() -> None:
     assert paths >= {
         "duration", "chassis.mass", "chassis.wheelbase", "chassis.colour", "driver.target",
         "sensors.wheel_speed.teeth", "sensors.frames.cycle_times.WheelSpeeds", "surface",
-        "friction_scale.front", "seed",
+        "friction_scale.front", "seed", "radius_scale.rear", "radius_scale.middle",
     }
     text = str(exc.value)
     assert text.startswith("bad.yaml: ") and "\n" not in text

@@ -35,7 +35,7 @@ from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
 from .drivetrain import NONE_FREE, free_rolling, speed_loop
 from .hold import advance, hold
-from .params import Bool4, Floats, Params, Vec4
+from .params import Bool4, Floats, Params, Vec4, VehicleParams
 from .smoother import Smoothed, raw_torques, smooth
 from .state import Estimate, State
 
@@ -101,11 +101,11 @@ def step(
     om1: Floats = tuple(omega)
     rl = [0.0] * 4
     wr = [0.0] * 4
-    for i in range(4):
-        rl[i] = loaded_radius(m.r0, fz[i], m.kz)  # eq. 2
-        wr[i] = om1[i] * rolling_radius(m.r0, fz[i], m.kz, m.rr_factor)  # eq. 4: omega Rr
+    _radii(m, s.radius, om1, fz, rl, wr)
     free = free_rolling(p, s, brake)
     loop = speed_loop(p, s, t, h, tuple(wr), tuple(rl), free)
+    if loop.radius != s.radius:  # the radius adapted: this sample's forces take it already
+        _radii(m, loop.radius, om1, fz, rl, wr)
     scale: Floats = loop.scale
     aid: AidState | None = None
     gam = 0.0
@@ -140,9 +140,21 @@ def step(
     t_init = t if (vx if vx >= 0.0 else -vx) < p.low_speed else loop.t_init
     new = State(
         t, tuple(w_new), tuple(tau_new), vx, om1, tuple(us), tuple(forces), tuple(dfdvs), t_init,
-        loop.loop, ax, scale, aid,
+        loop.loop, ax, scale, aid, loop.radius,
     )
     return new, free
+
+
+def _radii(
+    m: VehicleParams, radius: Floats, om: Floats, fz: list[float], rl: list[float],
+    wr: list[float],
+) -> None:
+    """Fill the loaded radii ``rl`` (eq. 2) and surface speeds ``wr = omega Rr`` (eq. 4) [m,
+    m/s], each axle's free radius R0 times its ``radius`` scale (:func:`.drivetrain.adapt_radius`)."""
+    for i in range(4):
+        r0 = m.r0 * (radius[0] if i < 2 else radius[1])
+        rl[i] = loaded_radius(r0, fz[i], m.kz)
+        wr[i] = om[i] * rolling_radius(r0, fz[i], m.kz, m.rr_factor)
 
 
 def _finite(s: State) -> bool:
@@ -189,10 +201,11 @@ def output(
     speed = s.vx if aid is None else aid.vx
     grade = 0.0 if aid is None else grade_force(p.aid, aid.gam)
     scale: Floats = s.scale
+    radius: Floats = s.radius
     return Estimate(
         s.t, (torque[0], torque[1], torque[2], torque[3]), (f[0], f[1], f[2], f[3]), speed,
         is_degraded(p, s), reset, resets, free, accel, sigma, (scale[0], scale[1]), grade,
-        mismatch, aid is not None,
+        mismatch, aid is not None, (radius[0], radius[1]),
     )
 
 

@@ -12,6 +12,11 @@ speed error. It waits ``free_delay`` after free rolling begins (a released brake
 its hydraulic lag to vanish), and its bandwidth is capped at :data:`LOOP_STEP` rad per sample
 (its update is explicit). Out of free rolling ``B`` decays (``bias_decay``). Undriven wheels
 that run ahead of the model's speed re-anchor it (the model lost the speed).
+
+``B`` is the driven axle's force the law misses; two adaptations move it into the law, each
+under its own observability condition (docs/design.md s.7): the driven axle's radius scale
+(:func:`adapt_radius`) while the true force is small, and its friction scale (:func:`_adapt`)
+while the law's force is large.
 """
 
 from __future__ import annotations
@@ -30,6 +35,13 @@ FREE_SLIP: Final = 0.05
 MIN_DFDV: Final = 100.0
 #: Largest speed-loop bandwidth x sample period [rad] (40 rad/s at 100 Hz, 0.4, diverged).
 LOOP_STEP: Final = 0.2
+#: The loop's bias has settled this many loop time constants ``1 / speed_feedback`` after free
+#: rolling (and its ``free_delay``) began: the radius adapts from then on (its triple pole
+#: leaves ~40 % of a step after 3, ~10 % after 5).
+RADIUS_SETTLE: Final = 5.0
+#: The radius adapts above this speed [m/s] only: the driven wheels' slip the bias stands for
+#: is (wheel-speed resolution) / speed, and a tooth-wheel reading is coarse at low speed.
+RADIUS_SPEED: Final = 5.0
 
 NONE_FREE: Final[Bool4] = (False, False, False, False)
 
@@ -46,6 +58,7 @@ class LoopStep(NamedTuple):
     loop: LoopState
     scale: Floats
     vref: float  #: the free-rolling wheels' speed reference [m/s] (NaN: none now)
+    radius: Floats = (1.0, 1.0)  #: free-radius scales (front, rear) for the next sample [-]
 
 
 def free_rolling(p: Params, s: State, brake: bool | None) -> Bool4:
@@ -107,12 +120,74 @@ def speed_loop(
             err, n = _speed_error(p, s, wr, rl, fr, vref)
     corr, bias, bias_rate = _update(d, p.vehicle.mass, s.loop, h, err, n, anchored)
     scale: Floats = s.scale
-    if n and d.friction_time > 0.0:
+    radius: Floats = s.radius
+    rolling = False
+    if n and d.radius_time > 0.0 and not anchored:
+        rolling, radius, bias = adapt_radius(p, s, t, t_free, h, bias)
+    if n and d.friction_time > 0.0 and not rolling:
         scale, bias = _adapt(p, s, h, bias)
     t_ref = t if n else s.loop.t_ref
     return LoopStep(
-        vx0, t_init, anchored, corr, LoopState(bias, bias_rate, t_free, t_ref), scale, vref
+        vx0, t_init, anchored, corr, LoopState(bias, bias_rate, t_free, t_ref), scale, vref,
+        radius,
     )
+
+
+def adapt_radius(
+    p: Params, s: State, t: float, t_free: float, h: float, bias: float
+) -> tuple[bool, Floats, float]:
+    """The driven axle's free-radius scale ``rho`` against the undriven axle's (project).
+
+    Whether the condition held, the new scales (front, rear) and the new bias [N]. The
+    reference axle is the undriven one (``fwd``: rear, ``rwd``: front), whose scale stays 1:
+    rolling free it carries no torque, so its surface speed is the car's speed (less a rolling
+    slip of ~f_r / slip stiffness, 4e-4) whatever the law; without an accelerometer nothing
+    gives the absolute scale (the speed itself comes from these wheels), so only the ratio is
+    observable. ``awd`` has no free axle: no adaptation.
+
+    Observability condition, all of: the loop runs on this sample (undriven wheels rolling free:
+    brake off, within :data:`FREE_SLIP` of each other, on the law's steep part) and has run
+    :data:`RADIUS_SETTLE` ``/ speed_feedback`` past ``free_delay``; the estimate settled
+    (``settle_time``); forward above :data:`RADIUS_SPEED` and ``low_speed``; and the driven
+    axle's force the loop now gives, ``L + B`` (law plus bias: the true force), below
+    ``radius_force`` M g. Then the driven wheels' slip is small and the law's slope near
+    zero slip (``c1 c2 - c3``) turns their force into the slip they should show; a radius error
+    ``d rho`` shows as a law force error ``dL/d rho d rho`` the bias takes up, while a friction
+    scale error ``dk`` only gives ``dk (L + B)``, small at a small force (it is the other way
+    round in traction: :func:`_adapt`). So a share ``h / radius_time`` of ``B`` moves into
+    ``rho``, ``rho += (h / tau) B / (dL/d rho)``, and out of the bias, the total force
+    unchanged; bounded by ``1 +- radius_max``; it holds whenever the condition fails.
+    ``dL/d rho = sum k Fz mu'(g) omega R0 / vx`` is ``-vx sum dFx/dvx`` within R0 / Rr - 1 (1 %,
+    which only changes the rate). Without an accelerometer an unseen grade ``gam`` is in ``B``
+    too and biases ``rho`` by ``M gam / (dL/d rho)`` (docs/design.md s.7).
+    """
+    d = p.drivetrain
+    if d.n_driven == 4 or s.vx < RADIUS_SPEED or s.vx < p.low_speed:
+        return False, s.radius, bias
+    if (t - s.t_init < p.settle_time
+            or t - t_free < d.free_delay + RADIUS_SETTLE / d.speed_feedback):
+        return False, s.radius, bias
+    f: Floats = s.force
+    sd: Floats = s.dfdv
+    driven = d.driven
+    total = 0.0  # the driven axle's force now: law plus bias [N]
+    slope = 0.0  # -sum dFx/dvx of the driven wheels [N s/m]
+    for i in range(4):
+        if driven[i]:
+            total += f[i]
+            slope -= sd[i]
+    if (total if total >= 0.0 else -total) >= d.radius_force * p.vehicle.mass * G:
+        return False, s.radius, bias
+    dl = slope * s.vx  # dL / d rho [N]
+    if dl < MIN_DFDV * s.vx:  # the driven wheels off the law's steep part: no slip to read
+        return False, s.radius, bias
+    axle = 0 if driven[0] else 1
+    r0: float = s.radius[axle]
+    r = r0 + h / d.radius_time * bias / dl
+    lo, hi = 1.0 - d.radius_max, 1.0 + d.radius_max
+    r = lo if r < lo else hi if r > hi else r
+    bias -= (r - r0) * dl
+    return True, ((r, s.radius[1]) if axle == 0 else (s.radius[0], r)), bias
 
 
 def _adapt(p: Params, s: State, h: float, bias: float) -> tuple[Floats, float]:

@@ -53,6 +53,9 @@ class DrivetrainParams:
     friction_force: float = 0.05  #: ... which adapts above this driven-axle force / (M g)
     friction_min: float = 0.1  #: bounds of the friction scales [-]
     friction_max: float = 1.5
+    radius_time: float = 0.0  #: [s] time constant of the driven axle's radius scale (0: off)
+    radius_force: float = 0.04  #: ... which adapts below this driven-axle force / (M g)
+    radius_max: float = 0.05  #: ... within 1 +- this [-]
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,9 @@ class State(NamedTuple):
     ax: float | None = None
     scale: Floats = (1.0, 1.0)  #: friction scales of the law, front and rear axle [-]
     aid: AidState | None = None  #: the aided chassis row's filter (:mod:`.aided`; None: unused)
+    #: free-radius scales, front and rear axle [-]: each axle's R0 is the configured one times
+    #: this (the driven axle's adapts to the reference axle's, :func:`.drivetrain.adapt_radius`)
+    radius: Floats = (1.0, 1.0)
 
 
 class Estimate(NamedTuple):
@@ -49,7 +52,8 @@ class Estimate(NamedTuple):
     wheels were taken to roll without torque on this update; ``accel`` [m/s^2] is the model's
     vehicle acceleration (sum of forces less drag, over the mass), which carries ``speed``
     forward to a publishing time shortly after ``t``. ``sigma``, ``scale``, ``grade``,
-    ``mismatch`` and ``aided`` say how far to trust it (:mod:`.confidence`).
+    ``mismatch`` and ``aided`` say how far to trust it (:mod:`.confidence`); ``radius`` the
+    adapted tyre radii.
     """
 
     t: float
@@ -67,6 +71,9 @@ class Estimate(NamedTuple):
     grade: float = 0.0  #: g sin(grade) [m/s^2] the chassis row takes (uphill positive)
     mismatch: bool = False  #: the tyre law disagrees with what the car shows (:mod:`.confidence`)
     aided: bool = False  #: the accelerometer took part in this estimate
+    #: free-radius scales, front and rear [-]: the driven axle's adapted against the reference
+    #: axle's, which stays 1 (:func:`.drivetrain.adapt_radius`)
+    radius: tuple[float, float] = (1.0, 1.0)
 
     def speed_at(self, t: float, max_age: float = 0.05) -> float:
         """The speed carried from the sample time to ``t`` [s] by ``accel`` (at most ``max_age``

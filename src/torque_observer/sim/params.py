@@ -138,6 +138,9 @@ class VehicleParams:
     magic_formula: MagicFormula | None = None
     #: Friction multiplier per axle in the truth only (front, rear): 0.7 front = worn tyres.
     friction_scale: tuple[float, float] = (1.0, 1.0)
+    #: Free-radius multiplier per axle in the truth only (front, rear): 0.98 = a worn tread
+    #: (~6 mm of a 0.31 m tyre) against new tyres; both the rolling and the loaded radius follow.
+    radius_scale: tuple[float, float] = (1.0, 1.0)
     #: The road's grade, rise over run [-] (uphill, nose up, positive): ``(distance [m],
     #: grade)`` points, piecewise linear over the distance travelled from the start and held at
     #: both ends; () = flat.

@@ -1,7 +1,7 @@
 """Scenario files (``config/scenarios/NAME.yaml``), validated once with key paths.
 
 A scenario names a manoeuvre (driver), the road (surface, per-axle friction scale in the truth,
-grade), overrides of the default car, the sensor models and the frame timing, the seed and the
+grade), the truth's per-axle tyre radius scale (worn or new treads), overrides of the default car, the sensor models and the frame timing, the seed and the
 duration.
 Every problem in a file is reported in one :class:`~torque_observer.errors.ScenarioError` whose
 ``errors`` list holds ``(key_path, message)`` pairs, as the observer's configuration does.
@@ -157,6 +157,9 @@ _GE0 = {
 #: The largest accelerometer offset a scenario may give [m/s^2] (an ESC sensor's, after its
 #: own zero-point calibration)
 MAX_ACCEL_OFFSET = 0.3
+#: The most a scenario's per-axle free-radius scale may depart from 1 [-] (a worn tread is ~2 %,
+#: a tyre of another size up to ~5 %)
+MAX_RADIUS_SCALE = 0.1
 #: The steepest road grade a scenario may give, rise over run [-] (30 %: beyond public roads)
 MAX_GRADE = 0.3
 
@@ -324,6 +327,10 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
     fs = root.sub("friction_scale")
     scale = (fs.number("front", 1.0, gt=0, le=2), fs.number("rear", 1.0, gt=0, le=2))
     fs.finish()
+    rs = root.sub("radius_scale")
+    radius = tuple(rs.number(axle, 1.0, ge=1.0 - MAX_RADIUS_SCALE, le=1.0 + MAX_RADIUS_SCALE)
+                   for axle in ("front", "rear"))
+    rs.finish()
     grade = _read_grade(root)
 
     ch_r = root.sub("chassis")
@@ -368,7 +375,8 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
         raise ScenarioError(errors, source)
     vehicle = VehicleParams(
         chassis=chassis, tyre=tyre, brakes=brakes, powertrain=powertrain, surface=surface,
-        friction_scale=scale, magic_formula=magic if magic != mf_default else None,
+        friction_scale=scale, radius_scale=radius,  # type: ignore[arg-type]
+        magic_formula=magic if magic != mf_default else None,
         grade=grade,
     )
     return Scenario(

@@ -27,6 +27,8 @@ Equations (SI units, wheel order FL, FR, RL, RR, forward positive):
   patch: a Kelvin-Voigt tyre, ``dFx/dt = c_x (omega Re - vx)`` (elastic unloading with the carcass
   stiffness, not the law's flat loading branch) plus the damping as a force, up to friction.
 * Wheel: ``Iw domega/dt = T_drive + T_brake - Rl Fx - M_rr``, ``Rl = R0 - Fz/kz``,
+  ``Re = R0 - rolling_radius_factor Fz/kz`` (:func:`rolling_radii`), with each axle's ``R0``
+  the tyre's free radius times its :attr:`~.params.VehicleParams.radius_scale` (a worn tread),
   ``M_rr = f_r Fz Rl tanh(omega/omega0)``. ``T_brake`` is dry friction: it opposes the rotation and
   can hold a stopped wheel with whatever torque is needed, up to its capacity (stick/slip is decided
   per step on the discrete update, so a locked wheel sits exactly at ``omega = 0``).
@@ -132,6 +134,21 @@ def static_loads(p: VehicleParams) -> tuple[float, float]:
     return 0.5 * w * ch.front_weight, 0.5 * w * (1.0 - ch.front_weight)
 
 
+def free_radii(p: VehicleParams) -> tuple[float, float, float, float]:
+    """Each wheel's free radius R0 [m]: the tyre's, times its axle's ``radius_scale``."""
+    r0 = p.tyre.free_radius
+    f, r = p.radius_scale
+    return (r0 * f, r0 * f, r0 * r, r0 * r)
+
+
+def rolling_radii(p: VehicleParams, load: np.ndarray) -> np.ndarray:
+    """The effective rolling radius ``Re`` [m] of each wheel (n, 4) at the loads ``load`` [N]
+    (n, 4) of a run (:attr:`SimResult.load`): the truth of what a wheel rolls per radian."""
+    ty = p.tyre
+    return (np.asarray(free_radii(p))[None, :]
+            - ty.rolling_radius_factor * np.maximum(load, 50.0) / ty.vertical_stiffness)
+
+
 def simulate(
     p: VehicleParams, driver: Driver, duration: float, initial_speed: float = 0.0
 ) -> SimResult:
@@ -155,7 +172,7 @@ def simulate(
     cf, cr = ch.damper_front, ch.damper_rear
     fzf0, fzr0 = static_loads(p)
     aero = 0.5 * ch.air_density * ch.cda
-    r0, rfac = ty.free_radius, ty.rolling_radius_factor
+    r0w, rfac = free_radii(p), ty.rolling_radius_factor
     cx, smin = ty.carcass_stiffness, ty.min_relaxation
     clow, vlow, cd = ty.low_speed_damping, ty.low_speed, ty.carcass_damping
     vst = ty.standstill_speed
@@ -178,7 +195,7 @@ def simulate(
 
     # state
     fz = [fzf0, fzf0, fzr0, fzr0]
-    re = [r0 - rfac * f / kt for f in fz]
+    re = [r0w[i] - rfac * fz[i] / kt for i in range(4)]
     vx = float(initial_speed)
     omega = [vx / re[i] for i in range(4)]
     krel = [0.0] * 4  # transient (relaxed) slip k' per wheel
@@ -206,7 +223,7 @@ def simulate(
     dd = [0.0] * 4
     kx = [1.0] * 4
     kpk = [0.2] * 4
-    rl = [r0] * 4
+    rl = list(r0w)
     mrr = [0.0] * 4
     cap = [0.0] * 4
     ts = [0.0] * 4
@@ -243,8 +260,8 @@ def simulate(
                 dd[i] = mu * f * scale[i]
                 kx[i] = kpf * f * scale[i]
                 kpk[i] = kpk0 * b_nom / bb[i]
-                re[i] = r0 - rfac * f / kt
-                rl[i] = r0 - f / kt
+                re[i] = r0w[i] - rfac * f / kt
+                rl[i] = r0w[i] - f / kt
                 mrr[i] = fr * f * rl[i]
             if grade_pts:
                 gamma = math.atan(piecewise(grade_pts, dist))
