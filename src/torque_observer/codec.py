@@ -758,14 +758,7 @@ class OutputEncoder:
         if self.confidence:  # before the speed frame, which closes a tick for a reader
             frames.append(self._frame("EstimateConfidence", self._confidence(p), p.t))
         if self.adaptation:
-            lim = self._limits
-            frames.append(self._frame("EstimateAdaptation", {
-                "AdaptationValid": v,
-                "RadiusScale_Front": self._clamp(
-                    lim[("EstimateAdaptation", "RadiusScale_Front")], float(p.radius[0]))[0],
-                "RadiusScale_Rear": self._clamp(
-                    lim[("EstimateAdaptation", "RadiusScale_Rear")], float(p.radius[1]))[0],
-            }, p.t))
+            frames.append(self._frame("EstimateAdaptation", self._adaptation(p, v), p.t))
         frames.append(self._frame("VehicleSpeedEstimate", {
             "SpeedValid": v, "SpeedDegraded": d, "ObserverReset": int(p.reset),
             "VehicleSpeed": p.speed,
@@ -787,6 +780,19 @@ class OutputEncoder:
         g = p.grade / G
         grade = 100.0 * math.tan(math.asin(g)) if -1.0 < g < 1.0 else math.copysign(1e9, g)
         out["RoadGrade"] = self._clamp(lim[("EstimateConfidence", "RoadGrade")], grade)[0]
+        return out
+
+    def _adaptation(self, p: Published, valid: int) -> dict[str, Any]:
+        """EstimateAdaptation's values: a scale within the DBC's range, a non-finite one as 1
+        (as configured) with the valid bit cleared."""
+        out: dict[str, Any] = {}
+        for axle, name in enumerate(("Front", "Rear")):
+            x = float(p.radius[axle])
+            if not math.isfinite(x):
+                x, valid = 1.0, 0
+            sig = f"RadiusScale_{name}"
+            out[sig] = self._clamp(self._limits[("EstimateAdaptation", sig)], x)[0]
+        out["AdaptationValid"] = valid
         return out
 
     def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:

@@ -77,6 +77,7 @@ def test_golden_estimate_frames(db):
         (0x201, "1231a0f0a9f00000"),
         # no uncertainty given: the sigmas say the most the DBC carries (2000 N m), never 0
         (0x204, "5810a00ffa646400"),
+        (0x205, "1310000000000000"),  # radius scales 1 (the signals' offset): raw 0
         (0x202, "5e107c15"),  # 27.5 m/s = 5500 x 0.005 = 0x157c
     ]
 
@@ -94,6 +95,25 @@ def test_golden_confidence_frame(db):
     assert (d["TorqueSigma_Front"], d["TorqueSigma_Rear"]) == (12.5, 6.0)
     assert d["FrictionScale_Front"] == pytest.approx(0.7) and d["RoadGrade"] == 8.0
     assert (d["ModelMismatch"], d["AccelAided"], d["ConfidenceValid"]) == (1, 1, 1)
+
+
+def test_golden_adaptation_frame(db):
+    """EstimateAdaptation: the front's radius scale 0.98123 in 1E-05 steps about 1; a scale
+    beyond the DBC's range is sent at its edge, a non-finite one as 1 and not valid."""
+    enc = OutputEncoder(db)
+    p = enc.clamp_estimate(1.0, True, False, False, 27.5, (0.0,) * 4, (0.0,) * 4, (12.5, 6.0),
+                           (0.7, 1.0), 0.0, True, True, (0.98123, 1.0))
+    frame = next(f for f in enc.estimate_frames(p) if f.arbitration_id == 0x205)
+    assert frame.data.hex() == "0710abf800000000"
+    d = db.decode_message(0x205, frame.data)
+    assert (d["RadiusScale_Front"], d["RadiusScale_Rear"], d["AdaptationValid"]) == (
+        pytest.approx(0.98123), 1.0, 1)
+    p = enc.clamp_estimate(1.0, True, False, False, 27.5, (0.0,) * 4, (0.0,) * 4, (12.5, 6.0),
+                           (0.7, 1.0), 0.0, True, True, (0.5, math.nan))
+    frame = next(f for f in enc.estimate_frames(p) if f.arbitration_id == 0x205)
+    d = db.decode_message(0x205, frame.data)
+    assert (d["RadiusScale_Front"], d["RadiusScale_Rear"], d["AdaptationValid"]) == (
+        pytest.approx(0.7), 1.0, 0)
 
 
 def test_golden_status_frames(db):

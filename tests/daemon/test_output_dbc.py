@@ -53,17 +53,25 @@ def _output_errors(tmp_path: Path, dbc_text: str) -> str:
 def test_an_intact_copy_resolves(tmp_path):
     m = resolve(load_config(_config(tmp_path, DBC)))
     assert m.encoder is not None
-    assert sorted(m.encoder.frame_ids) == [0x200, 0x201, 0x202, 0x203, 0x204]
+    assert sorted(m.encoder.frame_ids) == [0x200, 0x201, 0x202, 0x203, 0x204, 0x205]
 
 
-def test_an_output_dbc_without_the_confidence_frame_still_works(tmp_path):
-    """EstimateConfidence is optional: an older output DBC sends the other frames unchanged."""
-    start = DBC.index("BO_ 516 EstimateConfidence:")
-    text = DBC[:start] + DBC[DBC.index("BO_ 515 ", start):]
-    text = "\n".join(line for line in text.splitlines() if " 516 " not in line) + "\n"
+@pytest.mark.parametrize(("cut", "left"), [
+    ((516, 517), [0x200, 0x201, 0x202, 0x203]),
+    ((517,), [0x200, 0x201, 0x202, 0x203, 0x204]),
+])
+def test_an_output_dbc_without_the_confidence_frames_still_works(tmp_path, cut, left):
+    """EstimateConfidence and EstimateAdaptation are optional: an older output DBC sends the
+    other frames unchanged."""
+    text = DBC
+    for fid in cut:  # the message's block (up to its blank line), then its comments, attributes
+        start = text.index(f"\nBO_ {fid} ")
+        text = text[:start] + text[text.index("\n\n", start + 1):]
+        text = "\n".join(line for line in text.splitlines() if f" {fid} " not in line) + "\n"
     m = resolve(load_config(_config(tmp_path, text)))
-    assert m.encoder is not None and not m.encoder.confidence
-    assert sorted(m.encoder.frame_ids) == [0x200, 0x201, 0x202, 0x203]
+    assert m.encoder is not None and not m.encoder.adaptation
+    assert m.encoder.confidence == (516 not in cut)
+    assert sorted(m.encoder.frame_ids) == left
 
 
 def test_missing_message(tmp_path):
