@@ -32,13 +32,13 @@ CAR = REPO / "config" / "simulated-car.yaml"
 TARGET = 0.002
 
 
-def settle_time(run: Run, err: np.ndarray, target: float = TARGET) -> float:
-    """The first time [s] from which the ratio error stays within ``target`` (NaN: never)."""
+def settle_time(run: Run, err: np.ndarray, t0: float, target: float = TARGET) -> str:
+    """From when [s after ``t0``] the ratio error stays within ``target``: "never", "always"."""
     ok = np.abs(err) <= target
-    if not ok.any() or not ok[-1]:
-        return float("nan")
-    last_bad = np.flatnonzero(~ok)
-    return float(run.t[0] if not len(last_bad) else run.t[min(last_bad[-1] + 1, len(run.t) - 1)])
+    if not ok[-1]:
+        return "never"
+    bad = np.flatnonzero(~ok)
+    return "always" if not len(bad) else f"{run.t[bad[-1] + 1] - t0:.2f}"
 
 
 def report(name: str, run: Run) -> str:
@@ -54,7 +54,7 @@ def report(name: str, run: Run) -> str:
     torque = " ".join(f"{w.torque_pct:.2f}" for w in m.wheels)
     return (f"| {name} | {torque} | {m.speed_max:.3f} | {at(0.0):+.3f} | {at(5.0):+.3f} | "
             f"{at(10.0):+.3f} | {100.0 * float(err[-1]):+.3f} | "
-            f"{settle_time(run, err) - t0:.2f} | {run.radius[-1, 0]:.5f} {run.radius[-1, 1]:.5f} |"
+            f"{settle_time(run, err, t0)} | {run.radius[-1, 0]:.5f} {run.radius[-1, 1]:.5f} |"
             if run.radius is not None else f"| {name} | {torque} | {m.speed_max:.3f} |")
 
 

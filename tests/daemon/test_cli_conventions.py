@@ -172,7 +172,8 @@ def test_run_says_what_it_listens_on_and_sends(capsys):
                  "--duration", "0.2"]) == 0
     err = capsys.readouterr().err
     assert ("torque-observer run: listening on virtual to-test-conv for WheelSpeeds 0x100, "
-            "WheelLoads 0x101, BrakeStatus 0x102; sends 0x200, 0x201, 0x202, 0x203, 0x204, 0x205 at 100 Hz"
+            "WheelLoads 0x101, BrakeStatus 0x102; sends 0x200, 0x201, 0x202, 0x203, 0x204, "
+            "0x205 at 100 Hz"
             in err), err
     assert main(["run", "-q", "-i", "virtual", "-c", "to-test-conv", "--duration", "0.2"]) == 0
     assert "listening" not in capsys.readouterr().err

@@ -149,8 +149,9 @@ def _radii(
     m: VehicleParams, radius: Floats, om: Floats, fz: list[float], rl: list[float],
     wr: list[float],
 ) -> None:
-    """Fill the loaded radii ``rl`` (eq. 2) and surface speeds ``wr = omega Rr`` (eq. 4) [m,
-    m/s], each axle's free radius R0 times its ``radius`` scale (:func:`.drivetrain.adapt_radius`)."""
+    """Fill the loaded radii ``rl`` (eq. 2) [m] and surface speeds ``wr = omega Rr`` (eq. 4)
+    [m/s], each axle's free radius R0 times its ``radius`` scale
+    (:func:`.drivetrain.adapt_radius`)."""
     for i in range(4):
         r0 = m.r0 * (radius[0] if i < 2 else radius[1])
         rl[i] = loaded_radius(r0, fz[i], m.kz)

@@ -1,8 +1,8 @@
 """Scenario files (``config/scenarios/NAME.yaml``), validated once with key paths.
 
 A scenario names a manoeuvre (driver), the road (surface, per-axle friction scale in the truth,
-grade), the truth's per-axle tyre radius scale (worn or new treads), overrides of the default car, the sensor models and the frame timing, the seed and the
-duration.
+grade), the truth's per-axle tyre radius scale (worn or new treads), overrides of the default
+car, the sensor models and the frame timing, the seed and the duration.
 Every problem in a file is reported in one :class:`~torque_observer.errors.ScenarioError` whose
 ``errors`` list holds ``(key_path, message)`` pairs, as the observer's configuration does.
 """
