@@ -68,6 +68,14 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml -o $R/aiding/accel --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/friction.yaml -o $R/aiding/friction --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml -o $R/aiding/both --no-plots
+#     and the driven axle's radius scale (docs/results.md, "The driven axle's rolling radius")
+torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/radius.yaml -o $R/aiding/radius --no-plots
+python tools/radius_adaptation.py --overlay $R/config/radius.yaml
+python tools/radius_adaptation.py worn-front-radius --overlay $R/config/radius.yaml --radius-time 5
+python tools/radius_adaptation.py worn-front-radius --overlay $R/config/accelerometer.yaml --radius-time 2
+python tools/radius_adaptation.py wet-mixed-drive brake-release worn-front-drive --radius-time 2
+python tools/radius_adaptation.py wet-mixed-drive brake-release worn-front-drive --radius-time 5
+python tools/radius_adaptation.py wet-mixed-drive --overlay $R/config/accelerometer.yaml --radius-time 2
 # 13. figures: keep under docs/results/ only the PNGs a document shows; move the others to
 #     build/results/ and drop their links from the generated results.md
 python - <<'PY'
