@@ -9,7 +9,8 @@ not told about the road, once with ``observer.radius_time`` 0 (off) and once wit
 overlays (or ``--radius-time``). Prints per run the torque MAE of the established samples, % of
 peak (FL FR RL RR), the speed error's maximum, and the front/rear rolling-radius ratio's error
 against the truth (:func:`torque_observer.evaluate.radius_ratio_error`): at the first valid
-estimate, after 5 and 10 s, at the end, and when it first stays within 0.2 %.
+estimate, after 5 and 10 s, at the end, and when it first stays within 0.2 %; the radius and
+the front friction scales at the end.
 """
 
 from __future__ import annotations
@@ -54,7 +55,8 @@ def report(name: str, run: Run) -> str:
     torque = " ".join(f"{w.torque_pct:.2f}" for w in m.wheels)
     return (f"| {name} | {torque} | {m.speed_max:.3f} | {at(0.0):+.3f} | {at(5.0):+.3f} | "
             f"{at(10.0):+.3f} | {100.0 * float(err[-1]):+.3f} | "
-            f"{settle_time(run, err, t0)} | {run.radius[-1, 0]:.5f} {run.radius[-1, 1]:.5f} |"
+            f"{settle_time(run, err, t0)} | {run.radius[-1, 0]:.5f} {run.radius[-1, 1]:.5f} | "
+            f"{m.friction_end[0]:.3f} |"
             if run.radius is not None else f"| {name} | {torque} | {m.speed_max:.3f} |")
 
 
@@ -72,8 +74,9 @@ def main(argv: list[str] | None = None) -> int:
         "radius_time": a.radius_time}})
     off = merge(tree, {"observer": {"radius_time": 0.0}})
     print("| run | torque MAE, % of peak (FL FR RL RR) | speed err max [m/s] | ratio err at "
-          "start, % | +5 s | +10 s | end | within 0.2 % from [s] | scales at the end |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "start, % | +5 s | +10 s | end | within 0.2 % from [s] | radius scales at the end "
+          "(front rear) | front friction scale at the end |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for sc in a.scenarios:
         for label, t in (("off", off), ("on", on)):
             run = run_scenario(sc, parse_config(t, str(CAR)))
