@@ -37,7 +37,7 @@ MIN_DFDV: Final = 100.0
 LOOP_STEP: Final = 0.2
 #: The loop's bias has settled this many loop time constants ``1 / speed_feedback`` after free
 #: rolling (and its ``free_delay``) began: the radius adapts from then on (its triple pole
-#: leaves ~40 % of a step after 3, ~10 % after 5).
+#: leaves e^-x (1 + x + x^2 / 2) of a step: 42 % after 3, 12 % after 5).
 RADIUS_SETTLE: Final = 5.0
 #: The radius adapts above this speed [m/s] only: the driven wheels' slip the bias stands for
 #: is (wheel-speed resolution) / speed, and a tooth-wheel reading is coarse at low speed.
@@ -141,7 +141,7 @@ def adapt_radius(
     Whether the condition held, the new scales (front, rear) and the new bias [N]. The
     reference axle is the undriven one (``fwd``: rear, ``rwd``: front), whose scale stays 1:
     rolling free it carries no torque, so its surface speed is the car's speed (less a rolling
-    slip of ~f_r / slip stiffness, 4e-4) whatever the law; without an accelerometer nothing
+    slip of ~f_r / slip stiffness, 6e-4) whatever the law; without an accelerometer nothing
     gives the absolute scale (the speed itself comes from these wheels), so only the ratio is
     observable. ``awd`` has no free axle: no adaptation.
 

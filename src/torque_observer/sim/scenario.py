@@ -328,8 +328,8 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
     scale = (fs.number("front", 1.0, gt=0, le=2), fs.number("rear", 1.0, gt=0, le=2))
     fs.finish()
     rs = root.sub("radius_scale")
-    radius = tuple(rs.number(axle, 1.0, ge=1.0 - MAX_RADIUS_SCALE, le=1.0 + MAX_RADIUS_SCALE)
-                   for axle in ("front", "rear"))
+    lo, hi = 1.0 - MAX_RADIUS_SCALE, 1.0 + MAX_RADIUS_SCALE
+    radius = (rs.number("front", 1.0, ge=lo, le=hi), rs.number("rear", 1.0, ge=lo, le=hi))
     rs.finish()
     grade = _read_grade(root)
 
@@ -375,9 +375,8 @@ def parse_scenario(data: Any, name: str = "scenario", source: str | None = None)
         raise ScenarioError(errors, source)
     vehicle = VehicleParams(
         chassis=chassis, tyre=tyre, brakes=brakes, powertrain=powertrain, surface=surface,
-        friction_scale=scale, radius_scale=radius,  # type: ignore[arg-type]
-        magic_formula=magic if magic != mf_default else None,
-        grade=grade,
+        friction_scale=scale, radius_scale=radius,
+        magic_formula=magic if magic != mf_default else None, grade=grade,
     )
     return Scenario(
         name=name, description=description, duration=duration, seed=seed,
