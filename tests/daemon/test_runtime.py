@@ -91,7 +91,8 @@ def test_interface_down_keeps_running_invalid_then_recovers(cfg, db, inputs):
     assert after and all(after)
     down_ticks = [k for k, (t, *_) in enumerate(ticks) if down <= t < up]
     status_ticks = [k for k in down_ticks if k % rt.core.status_every == 0]
-    assert rt.core.stats.tx_drops == 6 * len(down_ticks) + 4 * len(status_ticks)
+    # per tick: 2 torque, 2 force, confidence, adaptation and speed frames; 4 status pages
+    assert rt.core.stats.tx_drops == 7 * len(down_ticks) + 4 * len(status_ticks)
     assert not any(down <= t < up for t, _ in bus.sent)
     # the first status frames after the link came back say BusUp = 0; later ones BusUp = 1
     status = [db.decode_message(0x203, bytes(m.data)) for t, m in bus.sent
