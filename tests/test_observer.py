@@ -584,7 +584,7 @@ def test_smoother_step_restarts_and_low_passes():
     assert out.force == pytest.approx((300.0 + a * 30.0,) * 4)
     raw = ((110.0,) * 4, (330.0,) * 4)
     for restarted in (smooth(p, prev, s, True), smooth(p, None, s, False),
-                      smooth(p, prev._replace(t=0.02), s, False)):
+                      smooth(p, Smoothed(0.02, prev.torque, prev.force), s, False)):
         assert restarted.torque == pytest.approx(raw[0]) and restarted.force == raw[1]
 
 

@@ -2,7 +2,7 @@
 """Benchmark: the cost of one ``Observer.update`` in microseconds, on a jittered bus.
 
 Usage: .venv/bin/python tools/bench_observer.py [--n 20000] [--drivetrain fwd awd rwd] [--pure]
-                                                 [--accel]
+                                                 [--accel] [--no-plain]
 
 Feeds a braking-like sequence of plausible samples at 100 Hz whose sample periods jitter
 (10 ms +- 1 ms, uniform, seeded), as on a real bus: no two periods are the same to the bit,
@@ -13,6 +13,11 @@ observers), for each drivetrain, without and (``--accel``) with the acceleromete
 (mypyc-compiled unless installed with ``TORQUE_OBSERVER_PURE=1``, see ``setup.py``) and says
 which; ``--pure`` also times the same sources loaded as plain Python
 (``torque_observer.compiled.load_pure``).
+
+This machine's speed varies by a factor of 2-3 from hour to hour (docs/observer.md), so beside
+every figure it prints a reference timing taken just before it: a 100-iteration ``math.exp``
+loop in plain Python (:func:`reference_us`). Compare figures by their ratio to it, or taken in
+the same minutes.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import random
 import statistics
 import sys
 import time
+import timeit
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
@@ -52,6 +58,13 @@ def samples(
     return out
 
 
+def reference_us() -> float:
+    """The machine's speed now [us]: a 100-iteration ``math.exp`` loop in plain Python, the best
+    of 5 repeats of 200 loops (best: the least disturbed by other processes)."""
+    timer = timeit.Timer("for _ in r: exp(x)", "from math import exp; r = range(100); x = 0.5")
+    return min(timer.repeat(repeat=5, number=200)) / 200 * 1e6
+
+
 def bench(observer: type, cfg: Config, data: list, batches: int, accel: bool) -> list[float]:
     """Cost [us] of every single update, over ``batches`` fresh observers."""
     clock = time.perf_counter_ns
@@ -77,6 +90,8 @@ def main() -> int:
                     help="also time the updates with the accelerometer's reading (aided)")
     ap.add_argument("--pure", action="store_true",
                     help="also time the sources as plain Python (after the installed modules)")
+    ap.add_argument("--no-plain", action="store_true",
+                    help="with --accel: time only the updates with the accelerometer")
     args = ap.parse_args()
     base = load_config(DEFAULT_CONFIG)
     data = samples(args.n)
@@ -91,13 +106,16 @@ def main() -> int:
             cfg = dataclasses.replace(
                 base, vehicle=dataclasses.replace(base.vehicle, drivetrain=drivetrain)
             )
-            for accel in (False, True) if args.accel else (False,):
+            accels = (True,) if args.no_plain else (False, True)
+            for accel in accels if args.accel else (False,):
+                ref = reference_us()
                 costs = sorted(bench(observer, cfg, data, args.batches, accel))
                 med = statistics.median(costs)
                 p99 = costs[int(0.99 * (len(costs) - 1))]
                 what = f"{drivetrain}, {kind}" + (", with ax" if accel else "")
                 print(f"Observer.update ({what}): median {med:.1f} us, "
-                      f"p99 {p99:.1f} us; {med * 100 / 1e4:.2f} % of a core at 100 Hz")
+                      f"p99 {p99:.1f} us; {med * 100 / 1e4:.2f} % of a core at 100 Hz; "
+                      f"reference {ref:.2f} us, median / reference {med / ref:.2f}", flush=True)
     return 0
 
 

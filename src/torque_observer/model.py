@@ -53,7 +53,10 @@ REAR: tuple[int, int] = (2, 3)
 #: Factor of the rolling radius (seed eq. 4, after Ellis): ``Rr = R0 - 0.28 Fz / kz``.
 ROLLING_RADIUS_FACTOR = 0.28
 #: Wheel speed [rad/s] over which the rolling-resistance moment changes sign (smoothly).
-ROLLING_RESISTANCE_OMEGA0 = 1.0
+ROLLING_RESISTANCE_OMEGA0: Final = 1.0
+#: ``math.tanh``, which mypyc does not compile natively, bound once: compiled, a Final module
+#: value is a static load, where ``math.tanh`` looks the name up in the module on every call.
+_TANH: Final = math.tanh
 
 
 @dataclass(frozen=True)
@@ -199,7 +202,7 @@ def rolling_moment(omega: float, fz: float, rl: float, f_r: float) -> float:
     """
     if f_r == 0.0:
         return 0.0
-    return f_r * fz * rl * math.tanh(omega / ROLLING_RESISTANCE_OMEGA0)
+    return f_r * fz * rl * _TANH(omega / ROLLING_RESISTANCE_OMEGA0)
 
 
 def radii_array(

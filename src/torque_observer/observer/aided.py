@@ -30,7 +30,7 @@ filter's.
 from __future__ import annotations
 
 import math
-from typing import Final, NamedTuple
+from typing import Final, final
 
 from ..model import G, burckhardt, slip_scale
 from .params import AidParams, Floats, VehicleParams
@@ -48,19 +48,27 @@ WITNESS_TIME: Final = 0.2
 GAM_MAX: Final = 0.5 * G
 
 
-class AidState(NamedTuple):
-    """State of the aided filter."""
+@final
+class AidState:
+    """State of the aided filter. Not changed once built: a plain class (native when compiled,
+    its floats unboxed), not a NamedTuple, as one is built every step (:mod:`.hold` says why)."""
 
-    vx: float  #: speed [m/s]: the estimate's speed
-    gam: float  #: g sin(grade) [m/s^2], uphill positive (with the offset's error)
-    p_vv: float  #: covariance of (vx, gam): [m^2/s^2]
-    p_vg: float  #: [m^2/s^3]
-    p_gg: float  #: [m^2/s^4]
-    t_ref: float  #: time of the last speed reference [s]
-    #: the speed integrated from ``ax`` alone since the last reference [m/s] (the law's witness)
-    v_kin: float = 0.0
-    #: the share of the law's forces the accelerometer contradicts at ``v_kin``, beyond noise [-]
-    law_share: float = 0.0
+    def __init__(
+        self, vx: float, gam: float, p_vv: float, p_vg: float, p_gg: float, t_ref: float,
+        v_kin: float = 0.0, law_share: float = 0.0,
+    ) -> None:
+        self.vx = vx  #: speed [m/s]: the estimate's speed
+        self.gam = gam  #: g sin(grade) [m/s^2], uphill positive (with the offset's error)
+        self.p_vv = p_vv  #: covariance of (vx, gam): [m^2/s^2]
+        self.p_vg = p_vg  #: [m^2/s^3]
+        self.p_gg = p_gg  #: [m^2/s^4]
+        self.t_ref = t_ref  #: time of the last speed reference [s]
+        #: the speed integrated from ``ax`` alone since the last reference [m/s] (the law's
+        #: witness)
+        self.v_kin = v_kin
+        #: the share of the law's forces the accelerometer contradicts at ``v_kin``, beyond
+        #: noise [-]
+        self.law_share = law_share
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
@@ -93,7 +101,7 @@ def aided_step(
     v = s.vx + h * acc
     v_kin = s.v_kin + h * acc
     gam = s.gam
-    pvv = s.p_vv - 2.0 * h * s.p_vg + h * h * s.p_gg + (a.accel_noise * c * h) ** 2
+    pvv = s.p_vv - 2.0 * h * s.p_vg + h * h * s.p_gg + math.pow(a.accel_noise * c * h, 2.0)
     pvg = s.p_vg - h * s.p_gg
     pgg = s.p_gg + a.grade_rate * a.grade_rate * h
     t_ref = s.t_ref
@@ -122,7 +130,7 @@ def aided_step(
             r = m.mass * (ax - a.offset) * c + m.drag_k * v * av - total
             hv = 2.0 * m.drag_k * av - dtotal  # d r / d vx (the grade does not enter)
             noise = m.mass * a.accel_noise
-            rv = noise * noise + (a.law_error * spread + a.force_noise) ** 2
+            rv = noise * noise + math.pow(a.law_error * spread + a.force_noise, 2.0)
             sv = hv * hv * pvv + rv
             kv = pvv * hv / sv
             # without a reference now the balance says nothing of the grade (only the law

@@ -26,10 +26,10 @@ driven axle's force, or the accelerometer contradicts more than that share of th
 from __future__ import annotations
 
 import math
-from typing import Final, NamedTuple
+from typing import Final, final
 
 from ..model import G
-from .params import Params
+from .params import Floats, Params, Vec4
 from .state import State
 
 #: Time constant [s] of the low-pass the noise is measured about, and of its mean square.
@@ -37,22 +37,27 @@ NOISE_TIME: Final = 0.05
 RMS_TIME: Final = 0.5
 
 
-class ConfState(NamedTuple):
-    """The running values the uncertainty needs, per wheel (order FL, FR, RL, RR)."""
+@final
+class ConfState:
+    """The running values the uncertainty needs, per wheel (order FL, FR, RL, RR). Not changed
+    once built: a plain class (native when compiled), not a NamedTuple, as one is built every
+    step (:mod:`.hold` says why)."""
 
-    t: float
-    low: tuple[float, float, float, float]  #: low-passed raw torque [N m]
-    ms: tuple[float, float]  #: mean square of raw - low, per axle [N^2 m^2]
-    last: tuple[float, float, float, float]  #: the previous raw torque [N m]
+    def __init__(self, t: float, low: Floats, ms: tuple[float, float], last: Floats) -> None:
+        self.t = t
+        self.low = low  #: low-passed raw torque [N m]
+        self.ms = ms  #: mean square of raw - low, per axle [N^2 m^2]
+        self.last = last  #: the previous raw torque [N m]
 
 
-def start(t: float, torque: tuple[float, float, float, float]) -> ConfState:
+def start(t: float, torque: Vec4) -> ConfState:
     """The running values at the first estimate."""
-    return ConfState(t, torque, (0.0, 0.0), torque)
+    x4: Floats = torque
+    return ConfState(t, x4, (0.0, 0.0), x4)
 
 
 def confidence(
-    p: Params, s: State, c: ConfState, torque: tuple[float, float, float, float]
+    p: Params, s: State, c: ConfState, torque: Vec4
 ) -> tuple[ConfState, tuple[float, float], bool]:
     """The new running values, the 1-sigma torque uncertainty [N m] of one wheel of each axle
     (front, rear), and the mismatch flag, for state ``s`` with raw torques ``torque``."""
@@ -61,35 +66,41 @@ def confidence(
     c_ = p.confidence
     a_low = h / (NOISE_TIME + h) if h > 0.0 else 0.0
     a_ms = h / (RMS_TIME + h) if h > 0.0 else 0.0
+    # (compiled, a fixed-length tuple indexed in a loop is boxed on every access: once here)
+    x4: Floats = torque
+    low0: Floats = c.low
+    last4: Floats = c.last
     low = [0.0, 0.0, 0.0, 0.0]
-    dev = [0.0, 0.0]
-    rate = [0.0, 0.0, 0.0, 0.0]
+    dev0 = 0.0  # per axle: front, rear
+    dev1 = 0.0
     for i in range(4):
-        lo: float = c.low[i]
-        x: float = torque[i]
+        lo: float = low0[i]
+        x: float = x4[i]
         lo += a_low * (x - lo)
         low[i] = lo
-        dev[i // 2] += 0.5 * (x - lo) * (x - lo)
-        last: float = c.last[i]
-        rate[i] = (x - last) / h if h > 0.0 else 0.0
+        if i < 2:
+            dev0 += 0.5 * (x - lo) * (x - lo)
+        else:
+            dev1 += 0.5 * (x - lo) * (x - lo)
     ms0: float = c.ms[0]
     ms1: float = c.ms[1]
-    ms = (ms0 + a_ms * (dev[0] - ms0), ms1 + a_ms * (dev[1] - ms1))
+    ms = (ms0 + a_ms * (dev0 - ms0), ms1 + a_ms * (dev1 - ms1))
     # the law's evidence: the driven axle's scale, and the force the bias still carries
     d = p.drivetrain
     driven_axle = -1 if d.n_driven == 4 else (0 if d.driven[0] else 1)
     share = 0.0
     moved = 0.0
+    f4: Floats = s.force
     if driven_axle >= 0:
         k: float = s.scale[driven_axle]
         moved = k - 1.0 if k >= 1.0 else 1.0 - k
-        law = -s.loop.bias
-        f = s.force
+        bias = s.loop.bias
+        law = -bias
         for i in range(4):
             if d.driven[i]:
-                law += f[i]
+                law += f4[i]
         al = law if law >= 0.0 else -law
-        b = s.loop.bias if s.loop.bias >= 0.0 else -s.loop.bias
+        b = bias if bias >= 0.0 else -bias
         floor = d.friction_force * m.mass * G  # (a share of ~0 force says nothing)
         share = b / (al if al > floor else floor)
     # with the accelerometer: the law's forces it contradicts (either axle's: not told apart)
@@ -97,7 +108,6 @@ def confidence(
     mismatch = (moved > c_.mismatch_share or share > c_.mismatch_share
                 or witness > c_.mismatch_share)
     sg = _grade_sigma(p, s)
-    f4 = s.force
     spread = 0.0
     for i in range(4):
         fi: float = f4[i]
@@ -108,18 +118,19 @@ def confidence(
         s_law = c_.law_error + share
         if axle != driven_axle:
             s_law += moved
-        var = ms[axle]
+        var = ms[0] if axle == 0 else ms[1]
         # the force the accelerometer says the law misses may sit on either axle: all of it
         e_wit = m.r0 * witness * spread * 0.5
-        for i in (2 * axle, 2 * axle + 1):
+        for i in range(2 * axle, 2 * axle + 2):
             rl = m.r0  # (the loaded radius is within a few % of it)
-            fx: float = s.force[i]
+            fx: float = f4[i]
+            last: float = last4[i]
             e_law = rl * s_law * fx
             e_grade = rl * m.mass * sg * 0.25
-            e_lag = lag * rate[i]
+            e_lag = lag * ((x4[i] - last) / h if h > 0.0 else 0.0)
             var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit)
         out[axle] = math.sqrt(var + c_.floor * c_.floor)
-    new = ConfState(s.t, (low[0], low[1], low[2], low[3]), ms, torque)
+    new = ConfState(s.t, tuple(low), ms, x4)
     return new, (out[0], out[1]), mismatch
 
 

@@ -35,7 +35,7 @@ from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
 from .drivetrain import NONE_FREE, free_rolling, speed_loop
 from .hold import advance, hold
-from .params import Bool4, Floats, Params, Vec4
+from .params import Bool4, Floats, Params
 from .smoother import Smoothed, raw_torques, smooth
 from .state import Estimate, State
 
@@ -149,10 +149,16 @@ def _finite(s: State) -> bool:
     """All of the state finite? (A sum is finite only if every term is; forces and ``u`` follow
     from the others, but are checked too as they are what the next step starts from.)"""
     w, tau, f, u = s.w, s.tau, s.force, s.u
-    return math.isfinite(
+    return _is_finite(
         s.vx + s.loop.bias + w[0] + w[1] + w[2] + w[3] + tau[0] + tau[1] + tau[2] + tau[3]
         + f[0] + f[1] + f[2] + f[3] + u[0] + u[1] + u[2] + u[3]
     )
+
+
+def _is_finite(x: float) -> bool:
+    """``math.isfinite(x)``, from the two tests mypyc compiles natively (it calls
+    ``math.isfinite`` through the module, as Python does)."""
+    return not (math.isinf(x) or math.isnan(x))
 
 
 def output(
@@ -201,14 +207,18 @@ def is_degraded(p: Params, s: State) -> bool:
     return abs(s.vx) < p.low_speed or (s.t - s.t_init) < p.settle_time
 
 
-def _check4(name: str, values: Sequence[float]) -> Vec4:
+def _check4(name: str, values: Sequence[float]) -> Floats:
+    """``values`` as a tuple of 4 floats, or a clear error. (The tuple is what the step takes:
+    compiled, a fixed-length one would be boxed again at each call.)"""
     if len(values) != 4:
         raise ValueError(f"{name} needs 4 values (FL, FR, RL, RR), got {len(values)}")
-    a, b, c, d = values
-    out = (float(a), float(b), float(c), float(d))
-    if not math.isfinite(out[0] + out[1] + out[2] + out[3]):
-        raise ValueError(f"{name} must be finite, got {out}")
-    return out
+    a = float(values[0])
+    b = float(values[1])
+    c = float(values[2])
+    d = float(values[3])
+    if not _is_finite(a + b + c + d):
+        raise ValueError(f"{name} must be finite, got {(a, b, c, d)}")
+    return (a, b, c, d)
 
 
 class ParamsSource(Protocol):
@@ -270,12 +280,12 @@ class Observer:
         # typed loosely on purpose: the compiled module checks argument types at the call, and
         # numpy scalars (float32 times, bool_ flags) must work as in pure Python
         tf = float(t)
-        if not math.isfinite(tf):
+        if not _is_finite(tf):
             raise ValueError(f"t must be finite, got {tf}")
         axf: float | None = None
         if ax is not None:
             axf = float(ax)
-            if not math.isfinite(axf):
+            if not _is_finite(axf):
                 raise ValueError(f"ax must be finite, got {axf}")
         return self._update(tf, omega, load, None if brake is None else bool(brake), axf)
 

@@ -12,44 +12,55 @@ lag, which alone biases torques by ~5 % at 100 Hz).
 
 Not cached: on a real bus the sample periods jitter, so the same ``h`` (to the bit) hardly ever
 comes back, and a cache lookup costs more than the few exponentials it would save.
+
+Computed every step, so written for the compiled module (mypyc, docs/observer.md): the rows
+are plain classes (native when compiled: unboxed floats, built by one C call), not NamedTuples,
+whose construction runs Python code; the powers are ``math.pow``, a native call where ``**`` is
+a generic one (both are the C library's ``pow``: the same numbers).
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Final, final
+
+from .params import Vec4
+
+#: ``math.expm1``, which mypyc does not compile natively, bound once: compiled, a Final module
+#: value is a static load, where ``math.expm1`` looks the name up in the module on every call.
+_EXPM1: Final = math.expm1
 
 
-class Exact(NamedTuple):
-    """``z(h) = Phi z(0) + P v(0) + Q v(h)``, each matrix as a row-major 4-tuple."""
-
-    phi: tuple[float, float, float, float]
-    p: tuple[float, float, float, float]
-    q: tuple[float, float, float, float]
-
-
-class HoldRow(NamedTuple):
+@final
+class HoldRow:
     """One row of the step: ``z_r(h) = w w0 + tau tau0 + omega0 om0 + u0 u0 + omega1 om1 + u1 u1``
-    for a state row ``r`` (wheel speed or torque / inertia)."""
+    for a state row ``r`` (wheel speed or torque / inertia). Not changed once built."""
 
-    w: float
-    tau: float
-    omega0: float
-    u0: float
-    omega1: float
-    u1: float
-
-
-class Hold(NamedTuple):
-    """The step of both state rows over one sample period."""
-
-    w: HoldRow
-    tau: HoldRow
+    def __init__(
+        self, w: float, tau: float, omega0: float, u0: float, omega1: float, u1: float
+    ) -> None:
+        self.w = w
+        self.tau = tau
+        self.omega0 = omega0
+        self.u0 = u0
+        self.omega1 = omega1
+        self.u1 = u1
 
 
-def exact(theta: float, h: float) -> Exact:
-    """``Phi = exp(A h) = e^{-x} [[1-x, h], [-th^2 h, 1+x]]`` (x = th h); ``P = N / h``,
-    ``Q = M0 - N / h`` with ``M0 = int_0^h Phi``, ``N = int_0^h r Phi(r) dr``."""
+@final
+class Hold:
+    """The step of both state rows over one sample period. Not changed once built."""
+
+    def __init__(self, w: HoldRow, tau: HoldRow) -> None:
+        self.w = w
+        self.tau = tau
+
+
+def exact(theta: float, h: float) -> tuple[Vec4, Vec4, Vec4]:
+    """``(Phi, P, Q)`` of ``z(h) = Phi z(0) + P v(0) + Q v(h)``, each matrix a row-major 4-tuple:
+    ``Phi = exp(A h) = e^{-x} [[1-x, h], [-th^2 h, 1+x]]`` (x = th h); ``P = N / h``,
+    ``Q = M0 - N / h`` with ``M0 = int_0^h Phi``, ``N = int_0^h r Phi(r) dr``. (Plain tuples:
+    compiled, unboxed C structs.)"""
     x = theta * h
     e = math.exp(-x)
     if x < 1e-3:  # series: avoids cancellation for tiny steps
@@ -57,17 +68,17 @@ def exact(theta: float, h: float) -> Exact:
         i1 = h * h * (0.5 - x / 3.0 + x * x / 8.0)
         i2 = h * h * h * (1.0 / 3.0 - x / 4.0 + x * x / 10.0)
     else:
-        one_e = -math.expm1(-x)
+        one_e = -_EXPM1(-x)
         i0 = one_e / theta
-        i1 = (one_e - x * e) / theta**2
-        i2 = (2.0 * one_e - e * x * (2.0 + x)) / theta**3
+        i1 = (one_e - x * e) / math.pow(theta, 2.0)
+        i2 = (2.0 * one_e - e * x * (2.0 + x)) / math.pow(theta, 3.0)
     th2 = theta * theta
     phi = (e * (1.0 - x), e * h, -th2 * h * e, e * (1.0 + x))
     m0 = (i0 - theta * i1, i1, -th2 * i1, i0 + theta * i1)
     n = (i1 - theta * i2, i2, -th2 * i2, i1 + theta * i2)
     pp = (n[0] / h, n[1] / h, n[2] / h, n[3] / h)
     qq = (m0[0] - pp[0], m0[1] - pp[1], m0[2] - pp[2], m0[3] - pp[3])
-    return Exact(phi, pp, qq)
+    return phi, pp, qq
 
 
 def hold(theta: float, h: float) -> Hold:

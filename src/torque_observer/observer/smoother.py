@@ -7,19 +7,22 @@ torque change still passes at once.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import final
 
 from .params import Floats, Params, Vec4
 from .state import State
 
 
-class Smoothed(NamedTuple):
+@final
+class Smoothed:
     """State of the output smoother: the smoothed torques [N m] (before the undriven clip) and
-    forces [N] at time ``t`` [s]."""
+    forces [N] at time ``t`` [s]. Not changed once built: a plain class (native when compiled),
+    not a NamedTuple, as one is built every step (:mod:`.hold` says why)."""
 
-    t: float
-    torque: Vec4
-    force: Floats
+    def __init__(self, t: float, torque: Floats, force: Floats) -> None:
+        self.t = t
+        self.torque = torque
+        self.force = force
 
 
 def raw_torques(p: Params, s: State) -> Vec4:
@@ -56,9 +59,7 @@ def smooth(p: Params, prev: Smoothed | None, s: State, restart: bool) -> Smoothe
     for i in range(4):
         torque[i] = _follow(p_t[i], x_t[i], a, band_t)
         force[i] = _follow(p_f[i], x_f[i], a, band_f)
-    return Smoothed(
-        s.t, (torque[0], torque[1], torque[2], torque[3]), (force[0], force[1], force[2], force[3])
-    )
+    return Smoothed(s.t, tuple(torque), tuple(force))
 
 
 def _follow(y: float, x: float, a: float, band: float) -> float:
