@@ -29,7 +29,8 @@ installed = MODULES["torque_observer.observer.core"]
 
 def braking_profile(n: int = 400):
     """Brake (fronts slipping more), roll free, slow through standstill to reversing with no
-    brake signal, then traction; a jittery bus and one gap."""
+    brake signal, then traction; a jittery bus and one gap. With each sample the
+    accelerometer's reading [m/s^2] of that motion, a little off (for the aided filter)."""
     v, t = 27.0, 0.0
     for k in range(n):
         phase = (4 * k) // n
@@ -46,7 +47,8 @@ def braking_profile(n: int = 400):
         if k == n - n // 8:
             t += 1.0  # a gap: re-initialised
         load = (4900.0 + 10.0 * phase, 4900.0, 1950.0, 1950.0 - 5.0 * phase)
-        yield t, tuple(w * s for s in slip), load, brake
+        ax = (-8.0, 0.0, -12.0, 5.0)[phase] + 0.1 + 0.05 * math.sin(0.3 * k)
+        yield t, tuple(w * s for s in slip), load, brake, ax
 
 
 def _close(a: object, b: object) -> bool:
@@ -87,19 +89,24 @@ def test_the_pure_sources_are_imported_as_python():
 
 
 @pytest.mark.skipif(not COMPILED, reason="pure install: nothing compiled to compare with")
+@pytest.mark.parametrize("with_ax", [False, True])
 @pytest.mark.parametrize("smoothing", [0.0, 0.05])
 @pytest.mark.parametrize("drivetrain", ["fwd", "rwd", "awd"])
-def test_compiled_and_pure_give_the_same_estimates(drivetrain, smoothing):
+def test_compiled_and_pure_give_the_same_estimates(drivetrain, smoothing, with_ax):
     pure = load_pure("observer.core")
     base = load_config(DEFAULT_CONFIG)
     vehicle = dataclasses.replace(base.vehicle, drivetrain=drivetrain)
     observer = dataclasses.replace(base.observer, theta=100.0, smoothing=smoothing)
     cfg = dataclasses.replace(base, vehicle=vehicle, observer=observer)
     a, b = installed.Observer(cfg), pure.Observer(cfg)
-    for t, omega, load, brake in braking_profile():
-        ea, eb = a.update(t, omega, load, brake), b.update(t, omega, load, brake)
+    aided = 0
+    for t, omega, load, brake, ax in braking_profile():
+        acc = ax if with_ax else None
+        ea, eb = a.update(t, omega, load, brake, acc), b.update(t, omega, load, brake, acc)
+        aided += ea.aided
         assert _close(tuple(ea), tuple(eb)), (
             f"t={t}: compiled {ea} != pure {eb} (is the compiled module stale? "
             "`make venv` / `pip install -e .` rebuilds it)"
         )
     assert a.resets == b.resets > 0
+    assert (aided > 0) == with_ax  # the aided filter ran (or not) on both

@@ -69,8 +69,8 @@ def speed_step(
         alpha, a0 = 1.0, 0.0
     vx = vx0 + h * (a0 + corr)
     rhs0 = vx0 + h * ((1.0 - alpha) * a0 + corr)
-    forces = [0.0] * 4
-    dfdvs = [0.0] * 4
+    forces = [0.0, 0.0, 0.0, 0.0]
+    dfdvs = [0.0, 0.0, 0.0, 0.0]
     for _ in range(NEWTON_MAX):
         av = vx if vx >= 0.0 else -vx
         total, dtotal = _forces(m, vx, wr, fz, driven, share, forces, dfdvs, scale)
@@ -80,7 +80,7 @@ def speed_step(
         vx -= delta
         if -NEWTON_LINEAR < delta < NEWTON_LINEAR:
             for i in range(4):
-                forces[i] -= dfdvs[i] * delta
+                forces[i] = forces[i] - dfdvs[i] * delta  # (compiled: `-=` is generic)
             break
     return vx, forces, dfdvs
 

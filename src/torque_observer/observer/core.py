@@ -43,9 +43,10 @@ from .state import Estimate, State
 def _clip_fz(p: Params, load: Sequence[float]) -> list[float]:
     """Loads clipped to what the model can take: >= 0 and a loaded radius >= R0 / 2."""
     top = 0.5 * p.vehicle.r0 * p.vehicle.kz
+    ld: Floats = tuple(load)  # (compiled: a tuple is indexed natively, a Sequence is not)
     out = [0.0, 0.0, 0.0, 0.0]
     for i in range(4):
-        f: float = load[i]
+        f: float = ld[i]
         out[i] = top if f > top else f if f > 0.0 else 0.0
     return out
 
@@ -123,9 +124,9 @@ def step(
     )
     # per wheel: the model term u (eq. 1/7), then the exact hold of eqs. 10/11
     rows = hold(p.theta, h)
-    w_new = [0.0] * 4
-    tau_new = [0.0] * 4
-    us = [0.0] * 4
+    w_new = [0.0, 0.0, 0.0, 0.0]
+    tau_new = [0.0, 0.0, 0.0, 0.0]
+    us = [0.0, 0.0, 0.0, 0.0]
     om0: Floats = s.omega
     u0: Floats = s.u
     w0s: Floats = s.w

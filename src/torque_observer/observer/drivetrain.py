@@ -17,7 +17,7 @@ that run ahead of the model's speed re-anchor it (the model lost the speed).
 from __future__ import annotations
 
 import math
-from typing import Final, NamedTuple
+from typing import Final, final
 
 from ..model import G
 from .params import Bool4, DrivetrainParams, Floats, Params
@@ -34,18 +34,24 @@ LOOP_STEP: Final = 0.2
 NONE_FREE: Final[Bool4] = (False, False, False, False)
 
 
-class LoopStep(NamedTuple):
+@final
+class LoopStep:
     """What the loop gives the chassis step: the speed to start from [m/s] (re-anchored or the
     old one), the speed correction [m/s^2], the loop's new state, the friction scales
-    (front, rear) of the law and the speed reference it used."""
+    (front, rear) of the law and the speed reference it used. A plain class (native when
+    compiled), not a NamedTuple, as one is built every step (:mod:`.hold` says why)."""
 
-    vx0: float
-    t_init: float
-    anchored: bool
-    corr: float
-    loop: LoopState
-    scale: Floats
-    vref: float  #: the free-rolling wheels' speed reference [m/s] (NaN: none now)
+    def __init__(
+        self, vx0: float, t_init: float, anchored: bool, corr: float, loop: LoopState,
+        scale: Floats, vref: float,
+    ) -> None:
+        self.vx0 = vx0
+        self.t_init = t_init
+        self.anchored = anchored
+        self.corr = corr
+        self.loop = loop
+        self.scale = scale
+        self.vref = vref  #: the free-rolling wheels' speed reference [m/s] (NaN: none now)
 
 
 def free_rolling(p: Params, s: State, brake: bool | None) -> Bool4:
