@@ -17,7 +17,10 @@ which; ``--pure`` also times the same sources loaded as plain Python
 This machine's speed varies by a factor of 2-3 from hour to hour (docs/observer.md), so beside
 every figure it prints a reference timing taken just before it: a 100-iteration ``math.exp``
 loop in plain Python (:func:`reference_us`). Compare figures by their ratio to it, or taken in
-the same minutes.
+the same minutes. For a count that does not depend on the load, run it compiled under
+``valgrind --tool=callgrind --toggle-collect=CPyPy_core___Observer___update`` with
+``--batches 1`` (and ``--accel --no-plain`` for the aided updates alone): the instructions of
+the updates alone, exactly; divide by ``--n``.
 """
 
 from __future__ import annotations
