@@ -22,7 +22,7 @@ while the law's force is large.
 from __future__ import annotations
 
 import math
-from typing import Final, NamedTuple
+from typing import Final, final
 
 from ..model import G
 from .params import Bool4, DrivetrainParams, Floats, Params
@@ -46,19 +46,25 @@ RADIUS_SPEED: Final = 5.0
 NONE_FREE: Final[Bool4] = (False, False, False, False)
 
 
-class LoopStep(NamedTuple):
+@final
+class LoopStep:
     """What the loop gives the chassis step: the speed to start from [m/s] (re-anchored or the
     old one), the speed correction [m/s^2], the loop's new state, the friction scales
-    (front, rear) of the law and the speed reference it used."""
+    (front, rear) of the law and the speed reference it used. A plain class (native when
+    compiled), not a NamedTuple, as one is built every step (:mod:`.hold` says why)."""
 
-    vx0: float
-    t_init: float
-    anchored: bool
-    corr: float
-    loop: LoopState
-    scale: Floats
-    vref: float  #: the free-rolling wheels' speed reference [m/s] (NaN: none now)
-    radius: Floats = (1.0, 1.0)  #: free-radius scales (front, rear) for the next sample [-]
+    def __init__(
+        self, vx0: float, t_init: float, anchored: bool, corr: float, loop: LoopState,
+        scale: Floats, vref: float, radius: Floats = (1.0, 1.0),
+    ) -> None:
+        self.vx0 = vx0
+        self.t_init = t_init
+        self.anchored = anchored
+        self.corr = corr
+        self.loop = loop
+        self.scale = scale
+        self.vref = vref  #: the free-rolling wheels' speed reference [m/s] (NaN: none now)
+        self.radius = radius  #: free-radius scales (front, rear) for the next sample [-]
 
 
 def free_rolling(p: Params, s: State, brake: bool | None) -> Bool4:
