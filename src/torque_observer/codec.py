@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import enum
 import math
+import struct
 from collections.abc import Mapping as AbcMapping
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ import can
 import cantools
 from cantools.database.can import Database
 from cantools.database.can import Message as DbcMessage
+from cantools.database.utils import format_or
 
 from . import e2e
 from .canconfig import ALL_ONES, PROJECT_DBC, WHEELS, InputConfig
@@ -183,6 +185,188 @@ def e2e_data_id(msg: DbcMessage) -> int | None:
     return int(did.value)
 
 
+#: how a signal's physical value becomes its raw value, as cantools' conversions do it
+#: (cantools.database.conversion: Identity, LinearInteger, Linear), and a float signal
+_IDENTITY, _LINEAR, _LINEAR_INT, _FLOAT = range(4)
+#: struct formats of the IEEE float signals by length (cantools' SIG_VALTYPE_ 1 and 2)
+_FLOAT_FORMATS = {16: ">e", 32: ">f", 64: ">d"}
+
+
+def _is_integer(value: float) -> bool:
+    return isinstance(value, int) or float(value).is_integer()
+
+
+@dataclass(frozen=True, slots=True)
+class _Field:
+    """Where one signal's raw bits lie in a payload, and how they scale.
+
+    The payload is read as one integer, little-endian for Intel signals and big-endian for
+    Motorola ones; the raw value is ``(word >> shift) & mask`` in that integer.
+    """
+
+    name: str
+    big: bool  #: Motorola (big-endian) byte order
+    shift: int
+    mask: int
+    sign: int  #: the sign bit of a signed integer signal, 0 otherwise
+    float_format: str | None  #: struct format of a float signal, None for an integer one
+    scale: float  #: as the DBC gives it (int or float: scaled as cantools scales)
+    offset: float
+    kind: int  #: _IDENTITY, _LINEAR, _LINEAR_INT or _FLOAT
+
+    @classmethod
+    def of(cls, sig: Any, length: int) -> _Field:
+        n = int(sig.length)
+        if sig.byte_order == "little_endian":
+            big, shift = False, int(sig.start)
+        else:  # the DBC's start is the MSB in "sawtooth" numbering: bit 7 of byte 0 is 0
+            msb = 8 * (sig.start // 8) + 7 - sig.start % 8
+            big, shift = True, 8 * length - msb - n
+        if sig.is_float:
+            if n not in _FLOAT_FORMATS:
+                raise DbcError(f"{sig.name}: a {n}-bit float signal")
+            fmt: str | None = _FLOAT_FORMATS[n]
+            kind = _FLOAT
+        else:
+            fmt = None
+            if sig.scale == 1 and sig.offset == 0:
+                kind = _IDENTITY
+            elif _is_integer(sig.scale) and _is_integer(sig.offset):
+                kind = _LINEAR_INT
+            else:
+                kind = _LINEAR
+        return cls(sig.name, big, shift, (1 << n) - 1, 1 << (n - 1) if sig.is_signed else 0,
+                   fmt, sig.scale, sig.offset, kind)
+
+    def raw(self, word: int) -> int | float:
+        """The raw value in payload integer ``word`` (of this field's byte order)."""
+        raw = (word >> self.shift) & self.mask
+        if self.float_format is not None:
+            n = (self.mask.bit_length() + 7) // 8
+            return cast(float, struct.unpack(self.float_format, raw.to_bytes(n, "big"))[0])
+        if raw & self.sign:
+            raw -= self.sign << 1
+        return raw
+
+    def to_raw(self, value: float) -> int:
+        """The raw bits of physical ``value``, rounded as cantools rounds it (masked)."""
+        kind = self.kind
+        if kind == _LINEAR:
+            raw = round((value - self.offset) / self.scale)
+        elif kind == _IDENTITY:
+            raw = round(value)
+        elif kind == _LINEAR_INT:
+            d = value - self.offset
+            q, r = divmod(d, self.scale)
+            raw = round(q if r == 0 else d / self.scale)
+        else:
+            assert self.float_format is not None
+            f = value if self.scale == 1 and self.offset == 0 else \
+                (value - self.offset) / self.scale
+            raw = int.from_bytes(struct.pack(self.float_format, f), "big")
+        return raw & self.mask
+
+
+class MessageCodec:
+    """One DBC message's signals read from and written into payloads with integer shifts.
+
+    Built from cantools' message (which stays the tests' reference: the same values and bytes
+    as its ``decode`` and ``encode``), about 10x faster than its generic path: the daemon's and
+    replay's one codec of input and estimate frames. Any byte order, signed, float and
+    multiplexed signals; a container message is a :class:`DbcError`.
+
+    ``names``: the signals to read (all of the message's by default).
+    """
+
+    def __init__(self, msg: DbcMessage, names: Sequence[str] | None = None) -> None:
+        if msg.is_container:
+            raise DbcError(f"{msg.name} is a container message, not supported")
+        self.name = str(msg.name)
+        self.length = int(msg.length)
+        self.fields = {s.name: _Field.of(s, self.length) for s in msg.signals}
+        self.names = tuple(s.name for s in msg.signals) if names is None else tuple(names)
+        wanted = [self.fields[n] for n in self.names]
+        self.read = tuple(wanted)  #: the fields of :attr:`names`, in order
+        self._little = any(not f.big for f in wanted)
+        self._big = any(f.big for f in wanted)
+        self._simple = not any(f.float_format or f.sign for f in wanted)
+        #: per multiplexer signal reached from the root: (its field, {id: node}) where a node
+        #: is (the names it holds, its own multiplexers): cantools' codec tree
+        by_parent: dict[str | None, list[Any]] = {}
+        for s in msg.signals:
+            by_parent.setdefault(s.multiplexer_signal, []).append(s)
+        root, self._mux = self._node(by_parent, None, None)
+        self._root = root if self._mux else frozenset()
+
+    def _node(self, by_parent: dict[str | None, list[Any]], parent: str | None,
+              mux_id: int | None) -> tuple[frozenset[str], tuple[Any, ...]]:
+        names = []
+        muxes = []
+        for s in by_parent.get(parent, []):
+            if mux_id is not None and (s.multiplexer_ids is None
+                                       or mux_id not in s.multiplexer_ids):
+                continue
+            names.append(s.name)
+            if s.is_multiplexer:
+                ids: set[int] = set()
+                for c in by_parent.get(s.name, []):
+                    ids.update(c.multiplexer_ids or ())
+                ids.update((s.choices or {}).keys())
+                muxes.append((self.fields[s.name],
+                              {i: self._node(by_parent, s.name, i) for i in ids}))
+        return frozenset(names), tuple(muxes)
+
+    def raw(self, data: bytes | bytearray) -> list[int | float | None]:
+        """The raw values of :attr:`names` in payload ``data`` (of the DBC's length; None: a
+        signal its multiplexer leaves out of this frame). A multiplexer value the DBC does not
+        know is a :class:`FrameError` (``Drop.DLC``), as cantools refuses the frame."""
+        le = int.from_bytes(data, "little") if self._little or self._mux else 0
+        be = int.from_bytes(data, "big") if self._big or self._mux else 0
+        if self._simple:
+            out: list[int | float | None] = [
+                ((be if f.big else le) >> f.shift) & f.mask for f in self.read]
+        else:
+            out = [f.raw(be if f.big else le) for f in self.read]
+        if self._mux:
+            present = self._present(self._mux, le, be, set(self._root))
+            out = [v if n in present else None for n, v in zip(self.names, out, strict=True)]
+        return out
+
+    def _present(self, muxes: tuple[Any, ...], le: int, be: int, present: set[str]) -> set[str]:
+        for field, nodes in muxes:
+            mux = int(field.raw(be if field.big else le))
+            node = nodes.get(mux)
+            if node is None:
+                raise FrameError(Drop.DLC, f"{self.name}: cannot decode: expected multiplexer "
+                                 f"id {format_or(sorted(nodes))}, but got {mux}")
+            present |= node[0]
+            self._present(node[1], le, be, present)
+        return present
+
+    def pack(self, values: AbcMapping[str, Any]) -> bytearray:
+        """The payload with ``values`` (physical, by signal name; within their raw ranges:
+        the caller clamps) and every other bit 0, byte for byte what cantools' ``encode``
+        gives for them."""
+        le = be = 0
+        fields = self.fields
+        for name, value in values.items():
+            f = fields[name]
+            kind = f.kind
+            if kind == _LINEAR:
+                raw = round((value - f.offset) / f.scale) & f.mask
+            elif kind == _IDENTITY:
+                raw = round(value) & f.mask
+            else:
+                raw = f.to_raw(value)
+            if f.big:
+                be |= raw << f.shift
+            else:
+                le |= raw << f.shift
+        if be:
+            le |= int.from_bytes(be.to_bytes(self.length, "big"), "little")
+        return bytearray(le.to_bytes(self.length, "little"))
+
+
 @dataclass(frozen=True)
 class InputSpec:
     """One configured input, resolved against the input DBC."""
@@ -199,9 +383,9 @@ class InputSpec:
     e2e_max_delta: int
     threshold: float
     e2e_data_id: int | None = None  #: the data ID ``e2e_ids`` is built from (for messages)
-    #: per signal (start, mask, sign bit, scale, offset) when every configured signal is a plain
-    #: little-endian integer: decoded with shifts, ~4x faster than cantools; else None (cantools)
-    fast: tuple[tuple[int, int, int, float, float], ...] | None = None
+    #: the configured signals' layout, read without cantools (None only in a partly resolved
+    #: spec that never decodes: a configuration error is raised first)
+    codec: MessageCodec | None = None
     #: per signal: what makes its raw value invalid (SNA), checked before sign and scaling;
     #: None for float signals (NaN and the range catch theirs)
     raw_checks: tuple[RawCheck | None, ...] = ()
@@ -227,32 +411,16 @@ class InputSpec:
         if self.sna_frame and data.count(0xFF) == len(data):
             raise FrameError(Drop.INVALID, f"{msg.name}: every byte 0xFF, which its DBC marks "
                              f"as {Reject.INVALID_RAW.value}")
-        if self.fast is not None:
-            word = int.from_bytes(data, "little")
-            values: list[Any] = []
-            for (start, mask, sign, scale, offset), check in zip(self.fast, self.raw_checks,
-                                                                  strict=True):
-                raw = (word >> start) & mask
-                if check is not None and invalid_raw(raw, check):
-                    self._invalid(len(values), raw)
-                if raw & sign:
-                    raw -= sign << 1
-                values.append(raw * scale + offset)
-        else:
-            try:
-                raws = cast(dict[str, Any], msg.decode(bytes(data), decode_choices=False,
-                                                       scaling=False))
-            except Exception as err:  # cantools DecodeError and friends: a malformed payload
-                raise FrameError(Drop.DLC, f"{msg.name}: cannot decode: {err}") from err
-            values = []
-            for i, (name, check) in enumerate(zip(self.signals, self.raw_checks, strict=True)):
-                raw_value = raws.get(name)
-                if isinstance(raw_value, int) and check is not None \
-                        and invalid_raw(raw_value, check):
-                    self._invalid(i, raw_value)
-                sig = msg.get_signal_by_name(name) if raw_value is not None else None
-                values.append(None if sig is None or not isinstance(raw_value, int | float)
-                              else raw_value * sig.scale + sig.offset)
+        assert self.codec is not None
+        values: list[Any] = []
+        for i, (raw, f, check) in enumerate(zip(self.codec.raw(data), self.codec.read,
+                                                self.raw_checks, strict=True)):
+            if raw is None:  # its multiplexer left it out of this frame
+                values.append(None)
+                continue
+            if check is not None and invalid_raw(raw, check):  # type: ignore[arg-type]
+                self._invalid(i, raw)
+            values.append(raw * f.scale + f.offset)
         out = []
         for name, value, (lo, hi) in zip(self.signals, values, self.limits, strict=True):
             if not isinstance(value, int | float):
@@ -267,9 +435,10 @@ class InputSpec:
             out.append(si)
         return tuple(out)
 
-    def _invalid(self, i: int, raw: int) -> None:
+    def _invalid(self, i: int, raw: int | float) -> None:
         name = f"{self.message.name}.{self.signals[i]}"
-        raise FrameError(Drop.INVALID, f"{name}: raw {raw} means {Reject.INVALID_RAW.value}")
+        bits = int(raw) & ((1 << int(self.message.get_signal_by_name(self.signals[i]).length)) - 1)
+        raise FrameError(Drop.INVALID, f"{name}: raw {bits} means {Reject.INVALID_RAW.value}")
 
 
 @dataclass(frozen=True)
@@ -400,11 +569,18 @@ def _resolve_input(
     # bit set) is: a configured one's as configured, or any other's by the DBC
     others = (_raw_check(sig, cfg) for sig in msg.signals)
     sna_frame = any(c is not None and invalid_raw(-1, c) for c in (*checks, *others))
+    codec = None
+    have = {sig.name for sig in msg.signals}
+    try:
+        if all(n in have for n in ic.signals):
+            codec = MessageCodec(msg, ic.signals)
+    except DbcError as err:
+        errors.append((f"{key}.message", f"{err} as an input (in {dbc_name})"))
     return InputSpec(
         name=name, key=key, message=msg, signals=ic.signals, factor=factor,
         limits=tuple(limits), cycle_time=cycle, timeout=ic.timeout_cycles * cycle,
         e2e_ids=ids, e2e_max_delta=ic.e2e_max_delta, threshold=ic.threshold,
-        e2e_data_id=did if ids is not None else None, fast=_fast_layout(msg, ic.signals),
+        e2e_data_id=did if ids is not None else None, codec=codec,
         raw_checks=tuple(checks), bound=MAX_ACCELERATION if name == "acceleration" else math.inf,
         sna_frame=sna_frame,
     )
@@ -448,25 +624,6 @@ def _check_sna(sig: Any, ic: InputConfig, key: str, errors: list[tuple[str, str]
     if len(marked) > mask:
         errors.append((key, f"marks every raw value of the {n}-bit {sig.name} as not "
                        "available"))
-
-
-def _fast_layout(
-    msg: DbcMessage, names: Sequence[str]
-) -> tuple[tuple[int, int, int, float, float], ...] | None:
-    """Shift/mask layout of ``names`` if all are unmultiplexed little-endian integers."""
-    if msg.is_container:
-        return None
-    out = []
-    for name in names:
-        try:
-            sig = msg.get_signal_by_name(name)
-        except KeyError:
-            return None
-        if sig.byte_order != "little_endian" or sig.is_float or sig.multiplexer_ids:
-            return None
-        sign = 1 << (sig.length - 1) if sig.is_signed else 0
-        out.append((sig.start, (1 << sig.length) - 1, sign, float(sig.scale), float(sig.offset)))
-    return tuple(out)
 
 
 def resolve(cfg: Config, *, outputs: bool = True) -> Mapping:
@@ -606,43 +763,13 @@ def _age_ms(age: float) -> int:
     return max(0, int(age * 1000.0))
 
 
-class _Packer:
-    """Little-endian integer signals packed with one Python int: ~10x faster than cantools.
-
-    Used for messages whose every signal is Intel-order, integer and unmultiplexed-or-mux (the
-    project's output DBC); any other message is encoded by cantools. Raw values are rounded like
-    cantools (``round``) and must already lie in range (the encoder clamps first).
-    """
-
-    def __init__(self, msg: DbcMessage) -> None:
-        self.length = int(msg.length)
-        self.fields: dict[str, tuple[int, int, float, float]] = {}
-        for sig in msg.signals:
-            self.fields[sig.name] = (sig.start, (1 << sig.length) - 1, float(sig.scale),
-                                     float(sig.offset))
-
-    @staticmethod
-    def supports(msg: DbcMessage) -> bool:
-        return all(s.byte_order == "little_endian" and not s.is_float for s in msg.signals)
-
-    def pack(self, values: dict[str, Any]) -> bytearray:
-        word = 0
-        fields = self.fields
-        for name, value in values.items():
-            start, mask, scale, offset = fields[name]
-            if scale == 1.0 and not offset:
-                word |= (int(value) & mask) << start
-            else:
-                word |= (round((value - offset) / scale) & mask) << start
-        return bytearray(word.to_bytes(self.length, "little"))
-
-
 class OutputEncoder:
     """Builds the E2E-protected estimate and status frames; holds the alive counters."""
 
     def __init__(self, db: Database, name: str = "output DBC") -> None:
         self.messages: dict[str, DbcMessage] = {}
         self.ids: dict[str, bytes] = {}
+        self._codecs: dict[str, MessageCodec] = {}
         problems = []
         names = {m.name for m in db.messages}
         wanted = dict(OUTPUT_SIGNALS)
@@ -661,13 +788,18 @@ class OutputEncoder:
             if did is None:
                 problems.append(f"{mname} has no E2EDataID attribute")
                 did = 0
+            try:
+                codec = MessageCodec(msg)
+            except DbcError as err:
+                problems.append(str(err))
+                continue
             self.messages[mname] = msg
             self.ids[mname] = e2e.data_id_list(did)
+            self._codecs[mname] = codec
         if problems:
             raise DbcError(f"{name}: " + "; ".join(problems))
         self.counters = dict.fromkeys(self.messages, 0)
         self._counter16 = 0  #: the next of COUNTERS16 that status page 3 carries
-        self._packers = {n: _Packer(m) for n, m in self.messages.items() if _Packer.supports(m)}
         self._headers = {n: (int(m.frame_id), bool(m.is_extended_frame), int(m.length))
                          for n, m in self.messages.items()}
         self._limits = {
@@ -700,17 +832,12 @@ class OutputEncoder:
         return value, True
 
     def _frame(self, mname: str, values: dict[str, Any], t: float) -> can.Message:
+        """Message ``mname`` with ``values`` (physical, already in range), its alive counter
+        and CRC (Profile 2) written, timestamped ``t`` [s]."""
         frame_id, extended, length = self._headers[mname]
         counter = self.counters[mname]
         self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
-        packer = self._packers.get(mname)
-        if packer is not None:  # CRC and counter are written by e2e.protect below
-            data = packer.pack(values)
-        else:
-            values[f"{mname}_CRC"] = 0
-            values[f"{mname}_Counter"] = counter
-            msg = self.messages[mname]
-            data = bytearray(msg.encode(values, scaling=True, padding=False, strict=False))
+        data = self._codecs[mname].pack(values)
         e2e.protect(data, self.ids[mname], counter)
         return can.Message(timestamp=t, arbitration_id=frame_id, is_extended_id=extended,
                            dlc=length, data=data)

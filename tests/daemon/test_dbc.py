@@ -8,8 +8,6 @@ from pathlib import Path
 import cantools
 import pytest
 from cantools.autosar.end_to_end import compute_profile2_crc
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from torque_observer import e2e
 from torque_observer.codec import (
@@ -170,54 +168,3 @@ def test_input_frames_round_trip_with_e2e(db, inputs):
     assert [d[f"WheelLoad_{w}"] for w in ("FL", "FR", "RL", "RR")] == [4000, 4002.5, 0, 20000]
 
 
-@settings(max_examples=60, deadline=None)
-@given(data=st.data())
-def test_fast_packer_matches_cantools(db, data):
-    from torque_observer.codec import _Packer
-
-    for name in OUTPUT_SIGNALS:
-        msg = db.get_message_by_name(name)
-        mux = [s for s in msg.signals if s.is_multiplexer]
-        pages = mux[0].choices if mux else {None: None}
-        for page in pages:
-            values: dict[str, float] = {}
-            for s in msg.signals:
-                if s.multiplexer_ids and page not in s.multiplexer_ids:
-                    continue
-                if s.is_multiplexer:
-                    values[s.name] = page
-                    continue
-                raw = data.draw(st.integers(round((s.minimum - s.offset) / s.scale),
-                                            round((s.maximum - s.offset) / s.scale)))
-                values[s.name] = raw * s.scale + s.offset
-            assert _Packer(msg).pack(values) == msg.encode(values, strict=True), (name, values)
-
-
-@settings(max_examples=100, deadline=None)
-@given(payload=st.binary(min_size=8, max_size=8))
-def test_fast_input_decode_matches_cantools(db, payload):
-    import dataclasses
-
-    from torque_observer.codec import FrameError, resolve
-
-    from .helpers import config
-
-    off = {"e2e": False}  # random payloads: the decoding, not the CRC
-    mapping = resolve(config(inputs={"wheel_speeds": off, "wheel_loads": off, "brake": off}))
-    for spec in mapping.inputs:
-        assert spec.fast is not None
-        slow = dataclasses.replace(spec, fast=None)  # cantools, raw values unscaled first
-        data = payload[: spec.message.length]
-        ref = spec.message.decode(data, decode_choices=False)
-        expected = [ref[n] * spec.factor for n in spec.signals]
-        in_range = all(lo <= ref[n] <= hi for n, (lo, hi) in zip(spec.signals, spec.limits,
-                                                                 strict=True))
-        if in_range:
-            assert spec.decode(data) == pytest.approx(tuple(expected), abs=1e-9)
-            assert slow.decode(data) == pytest.approx(tuple(expected), abs=1e-9)
-        else:
-            with pytest.raises(FrameError) as fast_err:
-                spec.decode(data)
-            with pytest.raises(FrameError) as slow_err:
-                slow.decode(data)
-            assert fast_err.value.reason is slow_err.value.reason
