@@ -12,6 +12,8 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from torque_observer.cli import main
 from torque_observer.errors import FileError
@@ -218,3 +220,34 @@ def test_mf4_without_asammdf_is_one_line(logs, tmp_path, capsys, monkeypatch):
                         lambda name, *a: None if name == "asammdf" else real(name, *a))
     assert "needs asammdf (the mf4 extra)" in _one_line(capsys, logs[".mf4"], tmp_path / "o.log")
     assert "needs asammdf (the mf4 extra)" in _one_line(capsys, logs[".log"], tmp_path / "o.mf4")
+
+
+@settings(max_examples=100, deadline=None)
+@given(frames=st.lists(st.tuples(
+    st.one_of(st.none(), st.floats(-1.0, 5.0), st.integers(0, 5)),  # timestamp
+    st.integers(0, 0x1FFFFFFF), st.booleans(), st.booleans(),  # ID, extended, rx
+    st.sampled_from(("data", "data", "data", "error", "remote", "fd")),
+    st.sampled_from((None, None, None, 0, "1", "can2")),  # the frame's channel
+    st.binary(max_size=8)), min_size=1, max_size=12),
+    channel=st.sampled_from(("vcan0", "0", 3)))
+def test_candump_writer_writes_python_cans_text(frames, channel):
+    """The project's candump writer and python-can's give the same text for every frame:
+    earlier stamps than the first, error, remote and FD frames, channels of their own."""
+    import io
+
+    import can
+
+    from torque_observer.files import CandumpWriter
+
+    ours, theirs = io.StringIO(), io.StringIO()
+    a, b = CandumpWriter(ours, channel=channel), can.CanutilsLogWriter(theirs, channel=channel)
+    for ts, cid, ext, rx, kind, ch, data in frames:
+        msg = can.Message(timestamp=ts, arbitration_id=cid if ext else cid & 0x7FF,
+                          is_extended_id=ext, is_rx=rx, is_error_frame=kind == "error",
+                          is_remote_frame=kind == "remote", is_fd=kind == "fd", channel=ch,
+                          data=None if kind == "remote" else data, check=False)
+        if ts is None:
+            msg.timestamp = None  # type: ignore[assignment]
+        a.on_message_received(msg)
+        b.on_message_received(msg)
+    assert ours.getvalue() == theirs.getvalue() and ours.getvalue().count("\n") == len(frames)

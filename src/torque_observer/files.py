@@ -475,7 +475,31 @@ def skipped_line(path: str | Path, stats: LogStats) -> str | None:
     return f"{name}: skipped {stats.skipped} unparsable line(s) (first: {stats.first_bad})"
 
 
-class _StdoutWriter(can.CanutilsLogWriter):
+class CandumpWriter(can.CanutilsLogWriter):
+    """python-can's candump ``-L`` writer, line for line, with the common frame written in one
+    format: a classical data frame without a channel of its own, stamped no earlier than the
+    first frame (replay writes five such estimate frames per tick). Any other frame goes
+    through python-can's own code, so the text is python-can's in every case."""
+
+    def __init__(self, file: Any, channel: str = "vcan0", **kwargs: Any) -> None:
+        super().__init__(file, channel=channel, **kwargs)
+        ch = self.channel
+        self._prefix = f"can{ch}" if isinstance(ch, int) or (
+            isinstance(ch, str) and ch.isdigit()) else str(ch)
+
+    def on_message_received(self, msg: can.Message) -> None:
+        first = self.last_timestamp
+        ts = msg.timestamp
+        if (first is None or ts is None or ts < first or msg.channel is not None
+                or msg.is_error_frame or msg.is_remote_frame or msg.is_fd):
+            super().on_message_received(msg)
+            return
+        cid = f"{msg.arbitration_id:08X}" if msg.is_extended_id else f"{msg.arbitration_id:03X}"
+        self.file.write(f"({ts:f}) {self._prefix} {cid}#{msg.data.hex().upper()}"
+                        f"{' R' if msg.is_rx else ' T'}\n")
+
+
+class _StdoutWriter(CandumpWriter):
     """candump ``-L`` text on stdout; stopping flushes it but leaves stdout open."""
 
     def stop(self) -> None:
@@ -501,6 +525,8 @@ def log_writer(path: str | Path) -> can.Listener:
     p = Path(path)
     check_output_format(p)
     try:
+        if p.suffix.lower() == ".log":  # not .log.gz: python-can's logger compresses that
+            return CandumpWriter(str(p))
         return can.Logger(str(p))
     except (ValueError, OSError) as err:
         raise FileError(f"{p}: cannot write: {err}") from err
