@@ -17,7 +17,7 @@ import math
 import struct
 from collections.abc import Mapping as AbcMapping
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
 
@@ -288,7 +288,7 @@ class MessageCodec:
         wanted = [self.fields[n] for n in self.names]
         self.read = tuple(wanted)  #: the fields of :attr:`names`, in order
         self._little = any(not f.big for f in wanted)
-        self._big = any(f.big for f in wanted)
+        self._big = self.has_big = any(f.big for f in wanted)  #: a Motorola signal is read
         self._simple = not any(f.float_format or f.sign for f in wanted)
         #: per multiplexer signal reached from the root: (its field, {id: node}) where a node
         #: is (the names it holds, its own multiplexers): cantools' codec tree
@@ -297,6 +297,7 @@ class MessageCodec:
             by_parent.setdefault(s.multiplexer_signal, []).append(s)
         root, self._mux = self._node(by_parent, None, None)
         self._root = root if self._mux else frozenset()
+        self.has_mux = bool(self._mux)  #: a multiplexer decides which signals a frame holds
 
     def _node(self, by_parent: dict[str | None, list[Any]], parent: str | None,
               mux_id: int | None) -> tuple[frozenset[str], tuple[Any, ...]]:
@@ -333,8 +334,8 @@ class MessageCodec:
         return out
 
     def _present(self, muxes: tuple[Any, ...], le: int, be: int, present: set[str]) -> set[str]:
-        for field, nodes in muxes:
-            mux = int(field.raw(be if field.big else le))
+        for mux_field, nodes in muxes:
+            mux = int(mux_field.raw(be if mux_field.big else le))
             node = nodes.get(mux)
             if node is None:
                 raise FrameError(Drop.DLC, f"{self.name}: cannot decode: expected multiplexer "
@@ -397,12 +398,62 @@ class InputSpec:
     #: nothing else tells that frame from a real one, and a 1-bit flag in it reads "on"
     sna_frame: bool = False
 
+    #: per signal, when no configured signal is a float or multiplexed: (big-endian, shift,
+    #: mask, sign bit, scale, offset, SNA mask, SNA all-ones pattern or -1, SNA raw values,
+    #: lo, hi): what :meth:`decode` needs for a good frame, in one tuple
+    _plan: tuple[tuple[Any, ...], ...] | None = field(default=None, init=False, repr=False,
+                                                      compare=False)
+
+    def __post_init__(self) -> None:
+        codec = self.codec
+        if codec is None or codec.has_mux or any(f.float_format for f in codec.read):
+            return
+        plan = []
+        for f, check, (lo, hi) in zip(codec.read, self.raw_checks, self.limits, strict=True):
+            cm = 0 if check is None else (1 << check.length) - 1
+            ones = cm if check is not None and check.all_ones else -1
+            bad = frozenset() if check is None else check.invalid
+            plan.append((f.big, f.shift, f.mask, f.sign, f.scale, f.offset, cm, ones, bad,
+                         lo, hi))
+        object.__setattr__(self, "_plan", tuple(plan))
+
     @property
     def frame_id(self) -> int:
         return int(self.message.frame_id)
 
     def decode(self, data: bytes | bytearray) -> tuple[float, ...]:
-        """SI values of the configured signals, or :class:`FrameError`."""
+        """SI values of the configured signals, or :class:`FrameError`.
+
+        A good frame of plain integer signals is read in one pass over :attr:`_plan`; anything
+        else (a frame to refuse, floats, multiplexers) takes :meth:`_decode_checked`, which
+        says why in the order of its checks."""
+        plan = self._plan
+        if plan is None or len(data) != self.message.length or (
+                self.sna_frame and data.count(0xFF) == len(data)):
+            return self._decode_checked(data)
+        if self.e2e_ids is not None and not e2e.check_crc(data, self.e2e_ids):
+            return self._decode_checked(data)
+        le = int.from_bytes(data, "little")
+        be = int.from_bytes(data, "big") if self.codec is not None and self.codec.has_big \
+            else 0
+        factor, bound = self.factor, self.bound
+        out = []
+        for big, shift, mask, sign, scale, offset, cm, ones, bad, lo, hi in plan:
+            raw = ((be if big else le) >> shift) & mask
+            if cm and ((raw & cm) == ones or (raw & cm) in bad):
+                return self._decode_checked(data)
+            if raw & sign:
+                raw -= sign << 1
+            v = float(raw * scale + offset)
+            si = v * factor
+            if not (lo <= v <= hi and v - v == 0.0 and abs(si) <= bound):
+                return self._decode_checked(data)
+            out.append(si)
+        return tuple(out)
+
+    def _decode_checked(self, data: bytes | bytearray) -> tuple[float, ...]:
+        """:meth:`decode` with every check in order: length, E2E CRC, an all-0xFF frame, each
+        signal's SNA raw values, then each signal's presence and range."""
         msg = self.message
         if len(data) != msg.length:
             raise FrameError(Drop.DLC, f"{msg.name}: {len(data)} bytes, DBC says {msg.length}")
@@ -763,6 +814,11 @@ def _age_ms(age: float) -> int:
     return max(0, int(age * 1000.0))
 
 
+#: the estimate signals of the front and the rear axle's frame, by quantity
+_AXLE_NAMES = {q: ((f"{q}_{WHEELS[0]}", f"{q}_{WHEELS[1]}"),
+                   (f"{q}_{WHEELS[2]}", f"{q}_{WHEELS[3]}")) for q in ("Torque", "Force")}
+
+
 class OutputEncoder:
     """Builds the E2E-protected estimate and status frames; holds the alive counters."""
 
@@ -814,6 +870,13 @@ class OutputEncoder:
         self._torque_lim = [self._limits[("WheelTorqueEstimate", f"Torque_{w}")] for w in WHEELS]
         self._force_lim = [self._limits[("TireForceEstimate", f"Force_{w}")] for w in WHEELS]
         self.confidence = "EstimateConfidence" in self.messages
+        if self.confidence:
+            lim = self._limits
+            self._conf_lim = tuple(
+                (f"TorqueSigma_{a}", lim[("EstimateConfidence", f"TorqueSigma_{a}")],
+                 f"FrictionScale_{a}", lim[("EstimateConfidence", f"FrictionScale_{a}")])
+                for a in ("Front", "Rear"))
+            self._grade_lim = lim[("EstimateConfidence", "RoadGrade")]
 
     @property
     def frame_ids(self) -> list[int]:
@@ -850,55 +913,57 @@ class OutputEncoder:
         clamp = self._clamp
         sp, ok = clamp(self._speed_lim, float(speed))
         ok = ok and valid
-        tq = []
-        fx = []
-        for i in range(4):
-            v, fine = clamp(self._torque_lim[i], float(torque[i]))
-            tq.append(v)
-            ok = ok and fine
-            v, fine = clamp(self._force_lim[i], float(force[i]))
-            fx.append(v)
-            ok = ok and fine
+        tq: list[float] = []
+        fx: list[float] = []
+        for values, limits, out in ((torque, self._torque_lim, tq), (force, self._force_lim, fx)):
+            for i in range(4):
+                v = float(values[i])
+                lo, hi = limits[i]
+                if not (lo <= v <= hi and v - v == 0.0):  # else _clamp would keep it
+                    v, ok = clamp(limits[i], v)[0], False
+                out.append(v)
         return Published(t, ok, degraded, reset, sp, tuple(tq), tuple(fx),  # type: ignore[arg-type]
                          *extra)
 
     def estimate_frames(self, p: Published) -> list[can.Message]:
         """Torque front/rear, force front/rear and speed frames, timestamped ``p.t`` [s]."""
         v, d = int(p.valid), int(p.degraded and p.valid)
-        frames = []
-        for axle, (a, b) in enumerate(((0, 1), (2, 3))):
-            frames.append(self._frame("WheelTorqueEstimate", {
-                "TorqueAxle": axle, "TorqueValid": v, "TorqueDegraded": d,
-                f"Torque_{WHEELS[a]}": p.torque[a], f"Torque_{WHEELS[b]}": p.torque[b],
-            }, p.t))
-        for axle, (a, b) in enumerate(((0, 1), (2, 3))):
-            frames.append(self._frame("TireForceEstimate", {
-                "ForceAxle": axle, "ForceValid": v, "ForceDegraded": d,
-                f"Force_{WHEELS[a]}": p.force[a], f"Force_{WHEELS[b]}": p.force[b],
-            }, p.t))
+        t = p.t
+        frame = self._frame
+        tq, fx = p.torque, p.force
+        (tl, tr), (tl2, tr2) = _AXLE_NAMES["Torque"]
+        (fl, fr), (fl2, fr2) = _AXLE_NAMES["Force"]
+        frames = [
+            frame("WheelTorqueEstimate", {"TorqueAxle": 0, "TorqueValid": v,
+                                          "TorqueDegraded": d, tl: tq[0], tr: tq[1]}, t),
+            frame("WheelTorqueEstimate", {"TorqueAxle": 1, "TorqueValid": v,
+                                          "TorqueDegraded": d, tl2: tq[2], tr2: tq[3]}, t),
+            frame("TireForceEstimate", {"ForceAxle": 0, "ForceValid": v, "ForceDegraded": d,
+                                        fl: fx[0], fr: fx[1]}, t),
+            frame("TireForceEstimate", {"ForceAxle": 1, "ForceValid": v, "ForceDegraded": d,
+                                        fl2: fx[2], fr2: fx[3]}, t),
+        ]
         if self.confidence:  # before the speed frame, which closes a tick for a reader
-            frames.append(self._frame("EstimateConfidence", self._confidence(p), p.t))
-        frames.append(self._frame("VehicleSpeedEstimate", {
+            frames.append(frame("EstimateConfidence", self._confidence(p), t))
+        frames.append(frame("VehicleSpeedEstimate", {
             "SpeedValid": v, "SpeedDegraded": d, "ObserverReset": int(p.reset),
             "VehicleSpeed": p.speed,
-        }, p.t))
+        }, t))
         return frames
 
     def _confidence(self, p: Published) -> dict[str, Any]:
         """EstimateConfidence's values: an uncertainty that does not fit (or is not finite)
         is sent as the largest the DBC carries, never as a small one."""
-        lim = self._limits
+        clamp = self._clamp
         out: dict[str, Any] = {"ConfidenceValid": int(p.valid), "ModelMismatch": int(p.mismatch),
                                "AccelAided": int(p.aided)}
-        for axle, name in enumerate(("Front", "Rear")):
-            sig = f"TorqueSigma_{name}"
-            value, fine = self._clamp(lim[("EstimateConfidence", sig)], float(p.sigma[axle]))
-            out[sig] = value if fine else lim[("EstimateConfidence", sig)][1]
-            sig = f"FrictionScale_{name}"
-            out[sig] = self._clamp(lim[("EstimateConfidence", sig)], float(p.scale[axle]))[0]
+        for axle, (sigma, sigma_lim, scale, scale_lim) in enumerate(self._conf_lim):
+            value, fine = clamp(sigma_lim, float(p.sigma[axle]))
+            out[sigma] = value if fine else sigma_lim[1]
+            out[scale] = clamp(scale_lim, float(p.scale[axle]))[0]
         g = p.grade / G
         grade = 100.0 * math.tan(math.asin(g)) if -1.0 < g < 1.0 else math.copysign(1e9, g)
-        out["RoadGrade"] = self._clamp(lim[("EstimateConfidence", "RoadGrade")], grade)[0]
+        out["RoadGrade"] = clamp(self._grade_lim, grade)[0]
         return out
 
     def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:

@@ -486,6 +486,8 @@ class CandumpWriter(can.CanutilsLogWriter):
         ch = self.channel
         self._prefix = f"can{ch}" if isinstance(ch, int) or (
             isinstance(ch, str) and ch.isdigit()) else str(ch)
+        #: (arbitration ID, extended) -> the line's text between the timestamp and the data
+        self._heads: dict[tuple[int, bool], str] = {}
 
     def on_message_received(self, msg: can.Message) -> None:
         first = self.last_timestamp
@@ -494,9 +496,12 @@ class CandumpWriter(can.CanutilsLogWriter):
                 or msg.is_error_frame or msg.is_remote_frame or msg.is_fd):
             super().on_message_received(msg)
             return
-        cid = f"{msg.arbitration_id:08X}" if msg.is_extended_id else f"{msg.arbitration_id:03X}"
-        self.file.write(f"({ts:f}) {self._prefix} {cid}#{msg.data.hex().upper()}"
-                        f"{' R' if msg.is_rx else ' T'}\n")
+        key = (msg.arbitration_id, msg.is_extended_id)
+        head = self._heads.get(key)
+        if head is None:
+            cid = f"{key[0]:08X}" if key[1] else f"{key[0]:03X}"
+            head = self._heads[key] = f" {self._prefix} {cid}#"
+        self.file.write(f"({ts:f}){head}{msg.data.hex().upper()}{' R' if msg.is_rx else ' T'}\n")
 
 
 class _StdoutWriter(CandumpWriter):
