@@ -15,8 +15,8 @@ from __future__ import annotations
 import enum
 import math
 import struct
+from collections.abc import Callable, Sequence
 from collections.abc import Mapping as AbcMapping
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -343,6 +343,32 @@ class MessageCodec:
             present |= node[0]
             self._present(node[1], le, be, present)
         return present
+
+    def packer(self, names: Sequence[str]) -> Callable[..., bytearray]:
+        """A function of the values of signals ``names`` (in that order, physical) that returns
+        the payload :meth:`pack` gives for them: one expression compiled for these fields,
+        their shifts, masks, scales and offsets as constants (the five estimate frames of
+        every tick are packed by such functions)."""
+        env: dict[str, Any] = {}
+        parts: dict[bool, list[str]] = {False: [], True: []}
+        for i, name in enumerate(names):
+            f = self.fields[name]
+            if f.kind == _LINEAR:
+                raw = f"(round((v{i} - {f.offset!r}) / {f.scale!r}) & {f.mask})"
+            elif f.kind == _IDENTITY:
+                raw = f"(round(v{i}) & {f.mask})"
+            else:
+                env[f"f{i}"] = f
+                raw = f"f{i}.to_raw(v{i})"
+            parts[f.big].append(f"{raw} << {f.shift}")
+        n = self.length
+        le = " | ".join(parts[False]) or "0"
+        word = le if not parts[True] else (
+            f"{le} | int.from_bytes(({' | '.join(parts[True])}).to_bytes({n}, 'big'), 'little')")
+        args = ", ".join(f"v{i}" for i in range(len(names)))
+        exec(f"def pack({args}):\n    return bytearray(({word}).to_bytes({n}, 'little'))\n",
+             env)
+        return cast(Callable[..., bytearray], env["pack"])
 
     def pack(self, values: AbcMapping[str, Any]) -> bytearray:
         """The payload with ``values`` (physical, by signal name; within their raw ranges:
@@ -826,6 +852,8 @@ class OutputEncoder:
         self.messages: dict[str, DbcMessage] = {}
         self.ids: dict[str, bytes] = {}
         self._codecs: dict[str, MessageCodec] = {}
+        #: (message, its signals given) -> MessageCodec.packer of them
+        self._packers: dict[tuple[str, ...], Callable[..., bytearray]] = {}
         problems = []
         names = {m.name for m in db.messages}
         wanted = dict(OUTPUT_SIGNALS)
@@ -900,7 +928,13 @@ class OutputEncoder:
         frame_id, extended, length = self._headers[mname]
         counter = self.counters[mname]
         self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
-        data = self._codecs[mname].pack(values)
+        key = (mname, *values)
+        pack = self._packers.get(key)
+        if pack is None:
+            pack = self._codecs[mname].packer(key[1:])
+            if len(self._packers) < 64:  # the callers' few sets of signals
+                self._packers[key] = pack
+        data = pack(*values.values())
         e2e.protect(data, self.ids[mname], counter)
         return can.Message(timestamp=t, arbitration_id=frame_id, is_extended_id=extended,
                            dlc=length, data=data)

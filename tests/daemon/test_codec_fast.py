@@ -174,7 +174,9 @@ def test_pack_gives_cantools_bytes(messages, data):
     for msg in messages:
         values = _branch_values(msg, data)
         ref = msg.encode(values, scaling=True, padding=False, strict=False)
-        assert MessageCodec(msg).pack(values) == ref, (msg.name, values)
+        codec = MessageCodec(msg)
+        assert codec.pack(values) == ref, (msg.name, values)
+        assert codec.packer(tuple(values))(*values.values()) == ref, (msg.name, values)
 
 
 def test_an_unknown_multiplexer_value_is_a_decode_drop(messages):
