@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import enum
 import math
+import struct
+from collections.abc import Callable, Sequence
 from collections.abc import Mapping as AbcMapping
-from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
 
@@ -24,6 +25,7 @@ import can
 import cantools
 from cantools.database.can import Database
 from cantools.database.can import Message as DbcMessage
+from cantools.database.utils import format_or
 
 from . import e2e
 from .canconfig import ALL_ONES, PROJECT_DBC, WHEELS, InputConfig
@@ -187,6 +189,215 @@ def e2e_data_id(msg: DbcMessage) -> int | None:
     return int(did.value)
 
 
+#: how a signal's physical value becomes its raw value, as cantools' conversions do it
+#: (cantools.database.conversion: Identity, LinearInteger, Linear), and a float signal
+_IDENTITY, _LINEAR, _LINEAR_INT, _FLOAT = range(4)
+#: struct formats of the IEEE float signals by length (cantools' SIG_VALTYPE_ 1 and 2)
+_FLOAT_FORMATS = {16: ">e", 32: ">f", 64: ">d"}
+
+
+def _is_integer(value: float) -> bool:
+    return isinstance(value, int) or float(value).is_integer()
+
+
+@dataclass(frozen=True, slots=True)
+class _Field:
+    """Where one signal's raw bits lie in a payload, and how they scale.
+
+    The payload is read as one integer, little-endian for Intel signals and big-endian for
+    Motorola ones; the raw value is ``(word >> shift) & mask`` in that integer.
+    """
+
+    name: str
+    big: bool  #: Motorola (big-endian) byte order
+    shift: int
+    mask: int
+    sign: int  #: the sign bit of a signed integer signal, 0 otherwise
+    float_format: str | None  #: struct format of a float signal, None for an integer one
+    scale: float  #: as the DBC gives it (int or float: scaled as cantools scales)
+    offset: float
+    kind: int  #: _IDENTITY, _LINEAR, _LINEAR_INT or _FLOAT
+
+    @classmethod
+    def of(cls, sig: Any, length: int) -> _Field:
+        n = int(sig.length)
+        if sig.byte_order == "little_endian":
+            big, shift = False, int(sig.start)
+        else:  # the DBC's start is the MSB in "sawtooth" numbering: bit 7 of byte 0 is 0
+            msb = 8 * (sig.start // 8) + 7 - sig.start % 8
+            big, shift = True, 8 * length - msb - n
+        if sig.is_float:
+            if n not in _FLOAT_FORMATS:
+                raise DbcError(f"{sig.name}: a {n}-bit float signal")
+            fmt: str | None = _FLOAT_FORMATS[n]
+            kind = _FLOAT
+        else:
+            fmt = None
+            if sig.scale == 1 and sig.offset == 0:
+                kind = _IDENTITY
+            elif _is_integer(sig.scale) and _is_integer(sig.offset):
+                kind = _LINEAR_INT
+            else:
+                kind = _LINEAR
+        return cls(sig.name, big, shift, (1 << n) - 1, 1 << (n - 1) if sig.is_signed else 0,
+                   fmt, sig.scale, sig.offset, kind)
+
+    def raw(self, word: int) -> int | float:
+        """The raw value in payload integer ``word`` (of this field's byte order)."""
+        raw = (word >> self.shift) & self.mask
+        if self.float_format is not None:
+            n = (self.mask.bit_length() + 7) // 8
+            return cast(float, struct.unpack(self.float_format, raw.to_bytes(n, "big"))[0])
+        if raw & self.sign:
+            raw -= self.sign << 1
+        return raw
+
+    def to_raw(self, value: float) -> int:
+        """The raw bits of physical ``value``, rounded as cantools rounds it (masked)."""
+        kind = self.kind
+        if kind == _LINEAR:
+            raw = round((value - self.offset) / self.scale)
+        elif kind == _IDENTITY:
+            raw = round(value)
+        elif kind == _LINEAR_INT:
+            d = value - self.offset
+            q, r = divmod(d, self.scale)
+            raw = round(q if r == 0 else d / self.scale)
+        else:
+            assert self.float_format is not None
+            f = value if self.scale == 1 and self.offset == 0 else \
+                (value - self.offset) / self.scale
+            raw = int.from_bytes(struct.pack(self.float_format, f), "big")
+        return raw & self.mask
+
+
+class MessageCodec:
+    """One DBC message's signals read from and written into payloads with integer shifts.
+
+    Built from cantools' message (which stays the tests' reference: the same values and bytes
+    as its ``decode`` and ``encode``), about 10x faster than its generic path: the daemon's and
+    replay's one codec of input and estimate frames. Any byte order, signed, float and
+    multiplexed signals; a container message is a :class:`DbcError`.
+
+    ``names``: the signals to read (all of the message's by default).
+    """
+
+    def __init__(self, msg: DbcMessage, names: Sequence[str] | None = None) -> None:
+        if msg.is_container:
+            raise DbcError(f"{msg.name} is a container message, not supported")
+        self.name = str(msg.name)
+        self.length = int(msg.length)
+        self.fields = {s.name: _Field.of(s, self.length) for s in msg.signals}
+        self.names = tuple(s.name for s in msg.signals) if names is None else tuple(names)
+        wanted = [self.fields[n] for n in self.names]
+        self.read = tuple(wanted)  #: the fields of :attr:`names`, in order
+        self._little = any(not f.big for f in wanted)
+        self._big = self.has_big = any(f.big for f in wanted)  #: a Motorola signal is read
+        self._simple = not any(f.float_format or f.sign for f in wanted)
+        #: per multiplexer signal reached from the root: (its field, {id: node}) where a node
+        #: is (the names it holds, its own multiplexers): cantools' codec tree
+        by_parent: dict[str | None, list[Any]] = {}
+        for s in msg.signals:
+            by_parent.setdefault(s.multiplexer_signal, []).append(s)
+        root, self._mux = self._node(by_parent, None, None)
+        self._root = root if self._mux else frozenset()
+        self.has_mux = bool(self._mux)  #: a multiplexer decides which signals a frame holds
+
+    def _node(self, by_parent: dict[str | None, list[Any]], parent: str | None,
+              mux_id: int | None) -> tuple[frozenset[str], tuple[Any, ...]]:
+        names = []
+        muxes = []
+        for s in by_parent.get(parent, []):
+            if mux_id is not None and (s.multiplexer_ids is None
+                                       or mux_id not in s.multiplexer_ids):
+                continue
+            names.append(s.name)
+            if s.is_multiplexer:
+                ids: set[int] = set()
+                for c in by_parent.get(s.name, []):
+                    ids.update(c.multiplexer_ids or ())
+                ids.update((s.choices or {}).keys())
+                muxes.append((self.fields[s.name],
+                              {i: self._node(by_parent, s.name, i) for i in ids}))
+        return frozenset(names), tuple(muxes)
+
+    def raw(self, data: bytes | bytearray) -> list[int | float | None]:
+        """The raw values of :attr:`names` in payload ``data`` (of the DBC's length; None: a
+        signal its multiplexer leaves out of this frame). A multiplexer value the DBC does not
+        know is a :class:`FrameError` (``Drop.DLC``), as cantools refuses the frame."""
+        le = int.from_bytes(data, "little") if self._little or self._mux else 0
+        be = int.from_bytes(data, "big") if self._big or self._mux else 0
+        if self._simple:
+            out: list[int | float | None] = [
+                ((be if f.big else le) >> f.shift) & f.mask for f in self.read]
+        else:
+            out = [f.raw(be if f.big else le) for f in self.read]
+        if self._mux:
+            present = self._present(self._mux, le, be, set(self._root))
+            out = [v if n in present else None for n, v in zip(self.names, out, strict=True)]
+        return out
+
+    def _present(self, muxes: tuple[Any, ...], le: int, be: int, present: set[str]) -> set[str]:
+        for mux_field, nodes in muxes:
+            mux = int(mux_field.raw(be if mux_field.big else le))
+            node = nodes.get(mux)
+            if node is None:
+                raise FrameError(Drop.DLC, f"{self.name}: cannot decode: expected multiplexer "
+                                 f"id {format_or(sorted(nodes))}, but got {mux}")
+            present |= node[0]
+            self._present(node[1], le, be, present)
+        return present
+
+    def packer(self, names: Sequence[str]) -> Callable[..., bytearray]:
+        """A function of the values of signals ``names`` (in that order, physical) that returns
+        the payload :meth:`pack` gives for them: one expression compiled for these fields,
+        their shifts, masks, scales and offsets as constants (the five estimate frames of
+        every tick are packed by such functions)."""
+        env: dict[str, Any] = {}
+        parts: dict[bool, list[str]] = {False: [], True: []}
+        for i, name in enumerate(names):
+            f = self.fields[name]
+            if f.kind == _LINEAR:
+                raw = f"(round((v{i} - {f.offset!r}) / {f.scale!r}) & {f.mask})"
+            elif f.kind == _IDENTITY:
+                raw = f"(round(v{i}) & {f.mask})"
+            else:
+                env[f"f{i}"] = f
+                raw = f"f{i}.to_raw(v{i})"
+            parts[f.big].append(f"{raw} << {f.shift}")
+        n = self.length
+        le = " | ".join(parts[False]) or "0"
+        word = le if not parts[True] else (
+            f"{le} | int.from_bytes(({' | '.join(parts[True])}).to_bytes({n}, 'big'), 'little')")
+        args = ", ".join(f"v{i}" for i in range(len(names)))
+        exec(f"def pack({args}):\n    return bytearray(({word}).to_bytes({n}, 'little'))\n",
+             env)
+        return cast(Callable[..., bytearray], env["pack"])
+
+    def pack(self, values: AbcMapping[str, Any]) -> bytearray:
+        """The payload with ``values`` (physical, by signal name; within their raw ranges:
+        the caller clamps) and every other bit 0, byte for byte what cantools' ``encode``
+        gives for them."""
+        le = be = 0
+        fields = self.fields
+        for name, value in values.items():
+            f = fields[name]
+            kind = f.kind
+            if kind == _LINEAR:
+                raw = round((value - f.offset) / f.scale) & f.mask
+            elif kind == _IDENTITY:
+                raw = round(value) & f.mask
+            else:
+                raw = f.to_raw(value)
+            if f.big:
+                be |= raw << f.shift
+            else:
+                le |= raw << f.shift
+        if be:
+            le |= int.from_bytes(be.to_bytes(self.length, "big"), "little")
+        return bytearray(le.to_bytes(self.length, "little"))
+
+
 @dataclass(frozen=True)
 class InputSpec:
     """One configured input, resolved against the input DBC."""
@@ -203,9 +414,9 @@ class InputSpec:
     e2e_max_delta: int
     threshold: float
     e2e_data_id: int | None = None  #: the data ID ``e2e_ids`` is built from (for messages)
-    #: per signal (start, mask, sign bit, scale, offset) when every configured signal is a plain
-    #: little-endian integer: decoded with shifts, ~4x faster than cantools; else None (cantools)
-    fast: tuple[tuple[int, int, int, float, float], ...] | None = None
+    #: the configured signals' layout, read without cantools (None only in a partly resolved
+    #: spec that never decodes: a configuration error is raised first)
+    codec: MessageCodec | None = None
     #: per signal: what makes its raw value invalid (SNA), checked before sign and scaling;
     #: None for float signals (NaN and the range catch theirs)
     raw_checks: tuple[RawCheck | None, ...] = ()
@@ -217,12 +428,62 @@ class InputSpec:
     #: nothing else tells that frame from a real one, and a 1-bit flag in it reads "on"
     sna_frame: bool = False
 
+    #: per signal, when no configured signal is a float or multiplexed: (big-endian, shift,
+    #: mask, sign bit, scale, offset, SNA mask, SNA all-ones pattern or -1, SNA raw values,
+    #: lo, hi): what :meth:`decode` needs for a good frame, in one tuple
+    _plan: tuple[tuple[Any, ...], ...] | None = field(default=None, init=False, repr=False,
+                                                      compare=False)
+
+    def __post_init__(self) -> None:
+        codec = self.codec
+        if codec is None or codec.has_mux or any(f.float_format for f in codec.read):
+            return
+        plan = []
+        for f, check, (lo, hi) in zip(codec.read, self.raw_checks, self.limits, strict=True):
+            cm = 0 if check is None else (1 << check.length) - 1
+            ones = cm if check is not None and check.all_ones else -1
+            bad = frozenset() if check is None else check.invalid
+            plan.append((f.big, f.shift, f.mask, f.sign, f.scale, f.offset, cm, ones, bad,
+                         lo, hi))
+        object.__setattr__(self, "_plan", tuple(plan))
+
     @property
     def frame_id(self) -> int:
         return int(self.message.frame_id)
 
     def decode(self, data: bytes | bytearray) -> tuple[float, ...]:
-        """SI values of the configured signals, or :class:`FrameError`."""
+        """SI values of the configured signals, or :class:`FrameError`.
+
+        A good frame of plain integer signals is read in one pass over :attr:`_plan`; anything
+        else (a frame to refuse, floats, multiplexers) takes :meth:`_decode_checked`, which
+        says why in the order of its checks."""
+        plan = self._plan
+        if plan is None or len(data) != self.message.length or (
+                self.sna_frame and data.count(0xFF) == len(data)):
+            return self._decode_checked(data)
+        if self.e2e_ids is not None and not e2e.check_crc(data, self.e2e_ids):
+            return self._decode_checked(data)
+        le = int.from_bytes(data, "little")
+        be = int.from_bytes(data, "big") if self.codec is not None and self.codec.has_big \
+            else 0
+        factor, bound = self.factor, self.bound
+        out = []
+        for big, shift, mask, sign, scale, offset, cm, ones, bad, lo, hi in plan:
+            raw = ((be if big else le) >> shift) & mask
+            if cm and ((raw & cm) == ones or (raw & cm) in bad):
+                return self._decode_checked(data)
+            if raw & sign:
+                raw -= sign << 1
+            v = float(raw * scale + offset)
+            si = v * factor
+            if not (lo <= v <= hi and v - v == 0.0 and abs(si) <= bound):
+                return self._decode_checked(data)
+            out.append(si)
+        return tuple(out)
+
+    def _decode_checked(self, data: bytes | bytearray) -> tuple[float, ...]:
+        """:meth:`decode` with every check in order: length, E2E CRC, an all-0xFF frame, each
+        signal's SNA raw values, then each signal's presence and range."""
         msg = self.message
         if len(data) != msg.length:
             raise FrameError(Drop.DLC, f"{msg.name}: {len(data)} bytes, DBC says {msg.length}")
@@ -231,32 +492,16 @@ class InputSpec:
         if self.sna_frame and data.count(0xFF) == len(data):
             raise FrameError(Drop.INVALID, f"{msg.name}: every byte 0xFF, which its DBC marks "
                              f"as {Reject.INVALID_RAW.value}")
-        if self.fast is not None:
-            word = int.from_bytes(data, "little")
-            values: list[Any] = []
-            for (start, mask, sign, scale, offset), check in zip(self.fast, self.raw_checks,
-                                                                  strict=True):
-                raw = (word >> start) & mask
-                if check is not None and invalid_raw(raw, check):
-                    self._invalid(len(values), raw)
-                if raw & sign:
-                    raw -= sign << 1
-                values.append(raw * scale + offset)
-        else:
-            try:
-                raws = cast(dict[str, Any], msg.decode(bytes(data), decode_choices=False,
-                                                       scaling=False))
-            except Exception as err:  # cantools DecodeError and friends: a malformed payload
-                raise FrameError(Drop.DLC, f"{msg.name}: cannot decode: {err}") from err
-            values = []
-            for i, (name, check) in enumerate(zip(self.signals, self.raw_checks, strict=True)):
-                raw_value = raws.get(name)
-                if isinstance(raw_value, int) and check is not None \
-                        and invalid_raw(raw_value, check):
-                    self._invalid(i, raw_value)
-                sig = msg.get_signal_by_name(name) if raw_value is not None else None
-                values.append(None if sig is None or not isinstance(raw_value, int | float)
-                              else raw_value * sig.scale + sig.offset)
+        assert self.codec is not None
+        values: list[Any] = []
+        for i, (raw, f, check) in enumerate(zip(self.codec.raw(data), self.codec.read,
+                                                self.raw_checks, strict=True)):
+            if raw is None:  # its multiplexer left it out of this frame
+                values.append(None)
+                continue
+            if check is not None and invalid_raw(raw, check):  # type: ignore[arg-type]
+                self._invalid(i, raw)
+            values.append(raw * f.scale + f.offset)
         out = []
         for name, value, (lo, hi) in zip(self.signals, values, self.limits, strict=True):
             if not isinstance(value, int | float):
@@ -271,9 +516,10 @@ class InputSpec:
             out.append(si)
         return tuple(out)
 
-    def _invalid(self, i: int, raw: int) -> None:
+    def _invalid(self, i: int, raw: int | float) -> None:
         name = f"{self.message.name}.{self.signals[i]}"
-        raise FrameError(Drop.INVALID, f"{name}: raw {raw} means {Reject.INVALID_RAW.value}")
+        bits = int(raw) & ((1 << int(self.message.get_signal_by_name(self.signals[i]).length)) - 1)
+        raise FrameError(Drop.INVALID, f"{name}: raw {bits} means {Reject.INVALID_RAW.value}")
 
 
 @dataclass(frozen=True)
@@ -404,11 +650,18 @@ def _resolve_input(
     # bit set) is: a configured one's as configured, or any other's by the DBC
     others = (_raw_check(sig, cfg) for sig in msg.signals)
     sna_frame = any(c is not None and invalid_raw(-1, c) for c in (*checks, *others))
+    codec = None
+    have = {sig.name for sig in msg.signals}
+    try:
+        if all(n in have for n in ic.signals):
+            codec = MessageCodec(msg, ic.signals)
+    except DbcError as err:
+        errors.append((f"{key}.message", f"{err} as an input (in {dbc_name})"))
     return InputSpec(
         name=name, key=key, message=msg, signals=ic.signals, factor=factor,
         limits=tuple(limits), cycle_time=cycle, timeout=ic.timeout_cycles * cycle,
         e2e_ids=ids, e2e_max_delta=ic.e2e_max_delta, threshold=ic.threshold,
-        e2e_data_id=did if ids is not None else None, fast=_fast_layout(msg, ic.signals),
+        e2e_data_id=did if ids is not None else None, codec=codec,
         raw_checks=tuple(checks), bound=MAX_ACCELERATION if name == "acceleration" else math.inf,
         sna_frame=sna_frame,
     )
@@ -452,25 +705,6 @@ def _check_sna(sig: Any, ic: InputConfig, key: str, errors: list[tuple[str, str]
     if len(marked) > mask:
         errors.append((key, f"marks every raw value of the {n}-bit {sig.name} as not "
                        "available"))
-
-
-def _fast_layout(
-    msg: DbcMessage, names: Sequence[str]
-) -> tuple[tuple[int, int, int, float, float], ...] | None:
-    """Shift/mask layout of ``names`` if all are unmultiplexed little-endian integers."""
-    if msg.is_container:
-        return None
-    out = []
-    for name in names:
-        try:
-            sig = msg.get_signal_by_name(name)
-        except KeyError:
-            return None
-        if sig.byte_order != "little_endian" or sig.is_float or sig.multiplexer_ids:
-            return None
-        sign = 1 << (sig.length - 1) if sig.is_signed else 0
-        out.append((sig.start, (1 << sig.length) - 1, sign, float(sig.scale), float(sig.offset)))
-    return tuple(out)
 
 
 def resolve(cfg: Config, *, outputs: bool = True) -> Mapping:
@@ -612,35 +846,9 @@ def _age_ms(age: float) -> int:
     return max(0, int(age * 1000.0))
 
 
-class _Packer:
-    """Little-endian integer signals packed with one Python int: ~10x faster than cantools.
-
-    Used for messages whose every signal is Intel-order, integer and unmultiplexed-or-mux (the
-    project's output DBC); any other message is encoded by cantools. Raw values are rounded like
-    cantools (``round``) and must already lie in range (the encoder clamps first).
-    """
-
-    def __init__(self, msg: DbcMessage) -> None:
-        self.length = int(msg.length)
-        self.fields: dict[str, tuple[int, int, float, float]] = {}
-        for sig in msg.signals:
-            self.fields[sig.name] = (sig.start, (1 << sig.length) - 1, float(sig.scale),
-                                     float(sig.offset))
-
-    @staticmethod
-    def supports(msg: DbcMessage) -> bool:
-        return all(s.byte_order == "little_endian" and not s.is_float for s in msg.signals)
-
-    def pack(self, values: dict[str, Any]) -> bytearray:
-        word = 0
-        fields = self.fields
-        for name, value in values.items():
-            start, mask, scale, offset = fields[name]
-            if scale == 1.0 and not offset:
-                word |= (int(value) & mask) << start
-            else:
-                word |= (round((value - offset) / scale) & mask) << start
-        return bytearray(word.to_bytes(self.length, "little"))
+#: the estimate signals of the front and the rear axle's frame, by quantity
+_AXLE_NAMES = {q: ((f"{q}_{WHEELS[0]}", f"{q}_{WHEELS[1]}"),
+                   (f"{q}_{WHEELS[2]}", f"{q}_{WHEELS[3]}")) for q in ("Torque", "Force")}
 
 
 class OutputEncoder:
@@ -649,6 +857,9 @@ class OutputEncoder:
     def __init__(self, db: Database, name: str = "output DBC") -> None:
         self.messages: dict[str, DbcMessage] = {}
         self.ids: dict[str, bytes] = {}
+        self._codecs: dict[str, MessageCodec] = {}
+        #: (message, its signals given) -> MessageCodec.packer of them
+        self._packers: dict[tuple[str, ...], Callable[..., bytearray]] = {}
         problems = []
         names = {m.name for m in db.messages}
         wanted = dict(OUTPUT_SIGNALS)
@@ -667,13 +878,18 @@ class OutputEncoder:
             if did is None:
                 problems.append(f"{mname} has no E2EDataID attribute")
                 did = 0
+            try:
+                codec = MessageCodec(msg)
+            except DbcError as err:
+                problems.append(str(err))
+                continue
             self.messages[mname] = msg
             self.ids[mname] = e2e.data_id_list(did)
+            self._codecs[mname] = codec
         if problems:
             raise DbcError(f"{name}: " + "; ".join(problems))
         self.counters = dict.fromkeys(self.messages, 0)
         self._counter16 = 0  #: the next of COUNTERS16 that status page 3 carries
-        self._packers = {n: _Packer(m) for n, m in self.messages.items() if _Packer.supports(m)}
         self._headers = {n: (int(m.frame_id), bool(m.is_extended_frame), int(m.length))
                          for n, m in self.messages.items()}
         self._limits = {
@@ -689,6 +905,16 @@ class OutputEncoder:
         self._force_lim = [self._limits[("TireForceEstimate", f"Force_{w}")] for w in WHEELS]
         self.confidence = "EstimateConfidence" in self.messages
         self.adaptation = "EstimateAdaptation" in self.messages
+        if self.adaptation:
+            self._radius_lim = tuple(self._limits[("EstimateAdaptation", f"RadiusScale_{a}")]
+                                     for a in ("Front", "Rear"))
+        if self.confidence:
+            lim = self._limits
+            self._conf_lim = tuple(
+                (f"TorqueSigma_{a}", lim[("EstimateConfidence", f"TorqueSigma_{a}")],
+                 f"FrictionScale_{a}", lim[("EstimateConfidence", f"FrictionScale_{a}")])
+                for a in ("Front", "Rear"))
+            self._grade_lim = lim[("EstimateConfidence", "RoadGrade")]
 
     @property
     def frame_ids(self) -> list[int]:
@@ -707,17 +933,18 @@ class OutputEncoder:
         return value, True
 
     def _frame(self, mname: str, values: dict[str, Any], t: float) -> can.Message:
+        """Message ``mname`` with ``values`` (physical, already in range), its alive counter
+        and CRC (Profile 2) written, timestamped ``t`` [s]."""
         frame_id, extended, length = self._headers[mname]
         counter = self.counters[mname]
         self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
-        packer = self._packers.get(mname)
-        if packer is not None:  # CRC and counter are written by e2e.protect below
-            data = packer.pack(values)
-        else:
-            values[f"{mname}_CRC"] = 0
-            values[f"{mname}_Counter"] = counter
-            msg = self.messages[mname]
-            data = bytearray(msg.encode(values, scaling=True, padding=False, strict=False))
+        key = (mname, *values)
+        pack = self._packers.get(key)
+        if pack is None:
+            pack = self._codecs[mname].packer(key[1:])
+            if len(self._packers) < 64:  # the callers' few sets of signals
+                self._packers[key] = pack
+        data = pack(*values.values())
         e2e.protect(data, self.ids[mname], counter)
         return can.Message(timestamp=t, arbitration_id=frame_id, is_extended_id=extended,
                            dlc=length, data=data)
@@ -730,57 +957,59 @@ class OutputEncoder:
         clamp = self._clamp
         sp, ok = clamp(self._speed_lim, float(speed))
         ok = ok and valid
-        tq = []
-        fx = []
-        for i in range(4):
-            v, fine = clamp(self._torque_lim[i], float(torque[i]))
-            tq.append(v)
-            ok = ok and fine
-            v, fine = clamp(self._force_lim[i], float(force[i]))
-            fx.append(v)
-            ok = ok and fine
+        tq: list[float] = []
+        fx: list[float] = []
+        for values, limits, out in ((torque, self._torque_lim, tq), (force, self._force_lim, fx)):
+            for i in range(4):
+                v = float(values[i])
+                lo, hi = limits[i]
+                if not (lo <= v <= hi and v - v == 0.0):  # else _clamp would keep it
+                    v, ok = clamp(limits[i], v)[0], False
+                out.append(v)
         return Published(t, ok, degraded, reset, sp, tuple(tq), tuple(fx),  # type: ignore[arg-type]
                          *extra)
 
     def estimate_frames(self, p: Published) -> list[can.Message]:
         """Torque front/rear, force front/rear and speed frames, timestamped ``p.t`` [s]."""
         v, d = int(p.valid), int(p.degraded and p.valid)
-        frames = []
-        for axle, (a, b) in enumerate(((0, 1), (2, 3))):
-            frames.append(self._frame("WheelTorqueEstimate", {
-                "TorqueAxle": axle, "TorqueValid": v, "TorqueDegraded": d,
-                f"Torque_{WHEELS[a]}": p.torque[a], f"Torque_{WHEELS[b]}": p.torque[b],
-            }, p.t))
-        for axle, (a, b) in enumerate(((0, 1), (2, 3))):
-            frames.append(self._frame("TireForceEstimate", {
-                "ForceAxle": axle, "ForceValid": v, "ForceDegraded": d,
-                f"Force_{WHEELS[a]}": p.force[a], f"Force_{WHEELS[b]}": p.force[b],
-            }, p.t))
+        t = p.t
+        frame = self._frame
+        tq, fx = p.torque, p.force
+        (tl, tr), (tl2, tr2) = _AXLE_NAMES["Torque"]
+        (fl, fr), (fl2, fr2) = _AXLE_NAMES["Force"]
+        frames = [
+            frame("WheelTorqueEstimate", {"TorqueAxle": 0, "TorqueValid": v,
+                                          "TorqueDegraded": d, tl: tq[0], tr: tq[1]}, t),
+            frame("WheelTorqueEstimate", {"TorqueAxle": 1, "TorqueValid": v,
+                                          "TorqueDegraded": d, tl2: tq[2], tr2: tq[3]}, t),
+            frame("TireForceEstimate", {"ForceAxle": 0, "ForceValid": v, "ForceDegraded": d,
+                                        fl: fx[0], fr: fx[1]}, t),
+            frame("TireForceEstimate", {"ForceAxle": 1, "ForceValid": v, "ForceDegraded": d,
+                                        fl2: fx[2], fr2: fx[3]}, t),
+        ]
         if self.confidence:  # before the speed frame, which closes a tick for a reader
-            frames.append(self._frame("EstimateConfidence", self._confidence(p), p.t))
+            frames.append(frame("EstimateConfidence", self._confidence(p), t))
         if self.adaptation:
-            frames.append(self._frame("EstimateAdaptation", self._adaptation(p, v), p.t))
-        frames.append(self._frame("VehicleSpeedEstimate", {
+            frames.append(frame("EstimateAdaptation", self._adaptation(p, v), t))
+        frames.append(frame("VehicleSpeedEstimate", {
             "SpeedValid": v, "SpeedDegraded": d, "ObserverReset": int(p.reset),
             "VehicleSpeed": p.speed,
-        }, p.t))
+        }, t))
         return frames
 
     def _confidence(self, p: Published) -> dict[str, Any]:
         """EstimateConfidence's values: an uncertainty that does not fit (or is not finite)
         is sent as the largest the DBC carries, never as a small one."""
-        lim = self._limits
+        clamp = self._clamp
         out: dict[str, Any] = {"ConfidenceValid": int(p.valid), "ModelMismatch": int(p.mismatch),
                                "AccelAided": int(p.aided)}
-        for axle, name in enumerate(("Front", "Rear")):
-            sig = f"TorqueSigma_{name}"
-            value, fine = self._clamp(lim[("EstimateConfidence", sig)], float(p.sigma[axle]))
-            out[sig] = value if fine else lim[("EstimateConfidence", sig)][1]
-            sig = f"FrictionScale_{name}"
-            out[sig] = self._clamp(lim[("EstimateConfidence", sig)], float(p.scale[axle]))[0]
+        for axle, (sigma, sigma_lim, scale, scale_lim) in enumerate(self._conf_lim):
+            value, fine = clamp(sigma_lim, float(p.sigma[axle]))
+            out[sigma] = value if fine else sigma_lim[1]
+            out[scale] = clamp(scale_lim, float(p.scale[axle]))[0]
         g = p.grade / G
         grade = 100.0 * math.tan(math.asin(g)) if -1.0 < g < 1.0 else math.copysign(1e9, g)
-        out["RoadGrade"] = self._clamp(lim[("EstimateConfidence", "RoadGrade")], grade)[0]
+        out["RoadGrade"] = clamp(self._grade_lim, grade)[0]
         return out
 
     def _adaptation(self, p: Published, valid: int) -> dict[str, Any]:
@@ -791,14 +1020,13 @@ class OutputEncoder:
             x = float(p.radius[axle])
             if not math.isfinite(x):
                 x, valid = 1.0, 0
-            sig = f"RadiusScale_{name}"
-            out[sig] = self._clamp(self._limits[("EstimateAdaptation", sig)], x)[0]
+            out[f"RadiusScale_{name}"] = self._clamp(self._radius_lim[axle], x)[0]
         out["AdaptationValid"] = valid
         return out
 
     def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
         """The four ObserverStatus pages, timestamped ``t`` [s]: page 3 carries the next two
-        16-bit counters of :data:`COUNTERS16` (all of them in 13 status periods)."""
+        16-bit counters of :data:`COUNTERS16` (all of them in 14 status periods)."""
         common: dict[str, Any] = {"EstimatesValid": int(s.estimates_valid), "BusUp": int(s.bus_up)}
         page0: dict[str, Any] = dict(common, StatusPage=0, WheelSpeedsValid=int(s.speeds_fresh),
                      WheelLoadsValid=int(s.loads_fresh), BrakeStatusValid=int(s.brake_fresh),
