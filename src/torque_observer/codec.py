@@ -351,7 +351,7 @@ class MessageCodec:
     def packer(self, names: Sequence[str]) -> Callable[..., bytearray]:
         """A function of the values of signals ``names`` (in that order, physical) that returns
         the payload :meth:`pack` gives for them: one expression compiled for these fields,
-        their shifts, masks, scales and offsets as constants (the five estimate frames of
+        their shifts, masks, scales and offsets as constants (the estimate frames of
         every tick are packed by such functions)."""
         env: dict[str, Any] = {}
         parts: dict[bool, list[str]] = {False: [], True: []}

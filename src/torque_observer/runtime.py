@@ -467,7 +467,9 @@ class Core:
         return s
 
     def tick(self, now: float) -> list[can.Message]:
-        """The frames of the tick at ``now`` [s]: 5 estimate frames, plus 4 status pages."""
+        """The frames of the tick at ``now`` [s]: the estimate frames (5, 6 or 7:
+        0x204 and 0x205 when the output DBC has them), plus the 4 status pages every
+        ``status_every``-th tick (100 ms)."""
         if self.grid is not None:  # a sample held after a gap that no burst followed
             for ts, held in self.grid.flush():
                 self._sample(ts, held, now)
