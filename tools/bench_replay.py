@@ -89,7 +89,10 @@ def main() -> int:
                          "generating them: the same files for two versions of the package")
     ap.add_argument("--write-logs", type=Path, metavar="DIR", help="write the logs to DIR, exit")
     args = ap.parse_args()
-    formats = args.formats.split(",")
+    formats = [f if f.startswith(".") else f".{f}" for f in args.formats.split(",")]
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown:
+        ap.error(f"--formats: {', '.join(unknown)} not among {', '.join(FORMATS)}")
     if args.write_logs is not None:
         args.write_logs.mkdir(parents=True, exist_ok=True)
         write_logs(args.write_logs, args.own, args.foreign_share, formats)
