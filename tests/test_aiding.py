@@ -11,6 +11,7 @@ from __future__ import annotations
 from functools import cache
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from torque_observer.config import parse_config, read_yaml
@@ -93,3 +94,62 @@ def test_the_uncertainty_is_honest(scenario):
     _, m = run(scenario, "friction")
     assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
     assert m.sigma_ratio[0] <= 3.0, m.sigma_ratio
+
+
+def _caps(scenario: str, *overlays: str):
+    """The observer's friction ceiling at every sample of ``scenario`` (the replay's own
+    samples fed to an observer of the same configuration), with the sample times, and the
+    truth."""
+    from torque_observer.inject import generate
+    from torque_observer.observer import Observer
+    from torque_observer.replay import run_replay
+    from torque_observer.sim import load_scenario
+
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    traffic = generate(load_scenario(scenario))
+    samples: list = []
+    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    obs = Observer(cfg)
+    t, cap = [], []
+    for s in samples:
+        obs.update(s.t, s.omega, s.load, s.brake, s.ax)
+        aid = obs.state.aid
+        t.append(s.t)
+        cap.append(float("inf") if aid is None else aid.cap)
+    return np.array(t), np.array(cap), traffic.truth
+
+
+def test_an_icy_lock_puts_the_truths_friction_peak_on_the_law():
+    """All four wheels lock at a light deceleration the dry law says cannot lock one: the
+    ceiling it learns is the road's sliding friction in the truth (|sum Fx| / sum Fz while the
+    wheels slide), the torques through the lock get better and the speed stays within 0.3 m/s.
+    """
+    t, cap, truth = _caps("icy-road", "accelerometer", "friction", "lock")
+    tt = truth["time"]
+    wheels = ("FL", "FR", "RL", "RR")
+    fx = sum(np.asarray(truth[f"force_{w}"], dtype=float) for w in wheels)
+    fz = sum(np.asarray(truth[f"load_{w}"], dtype=float) for w in wheels)
+    sliding = (tt > 5.5) & (tt < 6.5)  # the scenario's pedal step locks every wheel
+    mu_true = float(np.mean(np.abs(fx[sliding]) / fz[sliding]))
+    assert np.isinf(cap[t < 5.0]).all()  # light braking before the lock says nothing
+    learnt = cap[(t > 5.5) & (t < 6.5)]
+    assert np.isfinite(learnt).all()
+    assert float(np.median(learnt)) == pytest.approx(mu_true, rel=0.25)
+    _, before = run("icy-road", "accelerometer", "friction")
+    _, after = run("icy-road", "accelerometer", "friction", "lock")
+    for a, b in zip(pct(after), pct(before), strict=True):
+        assert a < 0.8 * b
+    assert after.speed_max <= 0.3
+
+
+@pytest.mark.parametrize("scenario", ["nominal-braking", "wet-mixed-drive"])
+def test_no_ceiling_where_no_wheel_locks(scenario):
+    """Where no wheel slides, the ceiling is never set and the estimates are those without it."""
+    _, cap, _ = _caps(scenario, "accelerometer", "friction", "lock")
+    assert np.isinf(cap).all()
+    _, without = run(scenario, "accelerometer", "friction")
+    _, with_lock = run(scenario, "accelerometer", "friction", "lock")
+    assert pct(with_lock) == pct(without)

@@ -121,6 +121,9 @@ class ObserverConfig:
     accel_offset_sigma: float = 0.3  #: [m/s^2] its uncertainty (0.3: uncalibrated, the spec)
     accel_noise: float = 0.05  #: [m/s^2] its white noise (1 sigma)
     grade_rate: float = 0.05  #: [m/s^2 / sqrt(s)] how fast g sin(grade) may change (random walk)
+    #: [s] time constant of the friction ceiling a wheel lock proves with the accelerometer
+    #: (docs/design.md s.7); 0: off
+    lock_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -229,6 +232,7 @@ class Config:
                 enabled=o.aiding, offset=o.accel_offset, offset_sigma=o.accel_offset_sigma,
                 accel_noise=o.accel_noise,
                 grade_rate=o.grade_rate,
+                lock_time=o.lock_time,
             ),
             smoother=SmootherParams(time_constant=o.smoothing, band=o.smoothing_band),
             low_speed=o.low_speed,
@@ -326,6 +330,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
         accel_offset_sigma=r.number("accel_offset_sigma", d.accel_offset_sigma, ge=0, le=5),
         accel_noise=r.number("accel_noise", d.accel_noise, gt=0, le=5),
         grade_rate=r.number("grade_rate", d.grade_rate, ge=0, le=10),
+        lock_time=r.number("lock_time", d.lock_time, ge=0, le=3600),
     )
     top = min(o.theta / 5.0, 0.2 * o.rate_hz)
     if o.speed_feedback > top:

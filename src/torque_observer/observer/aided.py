@@ -46,6 +46,12 @@ FREE_LAG: Final = 0.05
 WITNESS_TIME: Final = 0.2
 #: The most g sin(grade) can be [m/s^2] (a 60 % grade).
 GAM_MAX: Final = 0.5 * G
+#: A lock proves a low friction peak when the measured total is below this share of the
+#: law's forces at the filter's speed (:func:`_lock`): far beyond the law's shape error (~7 %).
+LOCK_SHARE: Final = 0.5
+#: The ceiling is contradicted, and dropped, when the measured mean friction exceeds it this
+#: many times, beyond the accelerometer's noise and offset (:func:`_lock`).
+LOCK_RELEASE: Final = 2.0
 
 
 @final
@@ -55,7 +61,7 @@ class AidState:
 
     def __init__(
         self, vx: float, gam: float, p_vv: float, p_vg: float, p_gg: float, t_ref: float,
-        v_kin: float = 0.0, law_share: float = 0.0,
+        v_kin: float = 0.0, law_share: float = 0.0, cap: float = math.inf,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive (with the offset's error)
@@ -69,12 +75,15 @@ class AidState:
         #: the share of the law's forces the accelerometer contradicts at ``v_kin``, beyond
         #: noise [-]
         self.law_share = law_share
+        #: the friction ceiling a wheel lock proved [-] (inf: none): no wheel's law force
+        #: exceeds ``cap Fz`` (:func:`_lock`)
+        self.cap = cap
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
     """The filter at the first sample: the speed from the wheels, the grade unknown."""
     return AidState(vx, 0.0, a.speed_prior * a.speed_prior, 0.0,
-                    a.grade_prior * a.grade_prior, t, vx, 0.0)
+                    a.grade_prior * a.grade_prior, t, vx, 0.0, math.inf)
 
 
 def aided_step(
@@ -124,8 +133,11 @@ def aided_step(
         v_kin = v
     av = v if v >= 0.0 else -v
     share = s.law_share
+    cap = s.cap
+    if a.lock_time > 0.0 and av > a.min_speed:
+        cap = _lock(m, a, cap, h, ax, c, gam, v, wr, fz, scale)
     if av > a.min_speed:
-        total, dtotal, spread, top = _law(m, v, wr, fz, scale)
+        total, dtotal, spread, top = _law(m, v, wr, fz, scale, cap)
         if top < a.max_slip:
             r = m.mass * (ax - a.offset) * c + m.drag_k * v * av - total
             hv = 2.0 * m.drag_k * av - dtotal  # d r / d vx (the grade does not enter)
@@ -146,14 +158,57 @@ def aided_step(
                 a21 * a21 * pvv + 2.0 * a21 * pvg + pgg + kg * kg * rv,
             )
             share += h / (WITNESS_TIME + h) * (
-                _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg) - share)
+                _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap) - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
-    return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share)
+    return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap)
+
+
+def _lock(
+    m: VehicleParams, a: AidParams, cap: float, h: float, ax: float, c: float, gam: float,
+    v: float, wr: Floats, fz: Floats, scale: Floats,
+) -> float:
+    """The friction ceiling [-] a wheel lock proves, with the accelerometer (project).
+
+    Observability condition: every wheel slides (slip beyond ``max_slip`` at the filter's speed
+    ``v``) while the measured total force is below :data:`LOCK_SHARE` of the law's there. Past
+    the law's peak its force hardly changes with the speed, so the speed's error does not
+    enter; the law says such a deceleration cannot lock a wheel, which no shape error of a
+    calibrated law explains: the road's friction peak is low (ice). Sliding, each wheel carries
+    its sliding friction, so the measured mean friction ``|F| / sum Fz`` is that peak (a little
+    under it). ``F = M ((ax - offset) c - o) + F_aero``, ``o`` the part of the filter's ``gam``
+    the chassis row takes as offset (:func:`grade_force`): the offset's error would otherwise be
+    half of an icy road's force. The ceiling follows it with ``lock_time`` and holds otherwise;
+    it is dropped (inf) when the measured mean friction passes :data:`LOCK_RELEASE` times the
+    ceiling plus the accelerometer's noise and offset uncertainty in friction (grip is back).
+    """
+    inv, _ = slip_scale(v, m.v_floor)
+    load = fz[0] + fz[1] + fz[2] + fz[3]
+    if load <= 0.0:
+        return cap
+    f = m.mass * ((ax - a.offset) * c - (gam - grade_force(a, gam))) + m.drag_k * v * (
+        v if v >= 0.0 else -v)
+    mu = (f if f >= 0.0 else -f) / load
+    n = 0
+    for i in range(4):
+        g = (wr[i] - v) * inv
+        if (g if g >= 0.0 else -g) > a.max_slip:
+            n += 1
+    if n:
+        total = _law(m, v, wr, fz, scale, math.inf)[0]
+        if (f if f >= 0.0 else -f) < LOCK_SHARE * (total if total >= 0.0 else -total):
+            if cap == math.inf:
+                return mu
+            if n == 4 or mu > cap:
+                return cap + h / (a.lock_time + h) * (mu - cap)
+        return cap
+    if cap != math.inf and mu > LOCK_RELEASE * cap + (a.accel_noise + a.offset_sigma) / G:
+        return math.inf
+    return cap
 
 
 def _witness(
     m: VehicleParams, a: AidParams, ax: float, c: float, v_kin: float, wr: Floats, fz: Floats,
-    scale: Floats, age: float, pgg: float,
+    scale: Floats, age: float, pgg: float, cap: float,
 ) -> float:
     """How far the law's forces at the speed of the accelerometer alone (``v_kin``, integrated
     since the last reference ``age`` [s] ago) miss the measured total, as a share of the forces,
@@ -162,7 +217,7 @@ def _witness(
     av = v_kin if v_kin >= 0.0 else -v_kin
     if av <= a.min_speed:
         return 0.0
-    total, dtotal, spread, top = _law(m, v_kin, wr, fz, scale)
+    total, dtotal, spread, top = _law(m, v_kin, wr, fz, scale, cap)
     if top >= a.max_slip or spread <= 0.0:
         return 0.0
     r = m.mass * (ax - a.offset) * c + m.drag_k * v_kin * av - total
@@ -187,10 +242,11 @@ def grade_force(a: AidParams, gam: float) -> float:
 
 
 def _law(
-    m: VehicleParams, vx: float, wr: Floats, fz: Floats, scale: Floats
+    m: VehicleParams, vx: float, wr: Floats, fz: Floats, scale: Floats, cap: float
 ) -> tuple[float, float, float, float]:
     """The law's total force [N] at speed ``vx``, its derivative in ``vx`` [N s/m], the sum of
-    the forces' magnitudes [N] and the largest wheel slip magnitude [-]."""
+    the forces' magnitudes [N] and the largest wheel slip magnitude [-]; each wheel's friction
+    within the ceiling ``cap`` (:func:`_lock`; inf: none)."""
     inv, sg = slip_scale(vx, m.v_floor)
     total = 0.0
     dtotal = 0.0
@@ -201,7 +257,10 @@ def _law(
         ds = wr[i] - vx
         g = ds * inv
         mu, slope = burckhardt(g, m.c1[i], m.c2[i], m.c3[i])
-        f = k * mu * fz[i]
+        mu *= k
+        if mu > cap or mu < -cap:
+            mu, slope, k = (cap if mu > 0.0 else -cap), 0.0, 0.0
+        f = mu * fz[i]
         total += f
         dtotal += k * fz[i] * slope * (-inv - ds * sg * inv)
         spread += f if f >= 0.0 else -f

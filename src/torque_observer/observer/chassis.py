@@ -13,6 +13,7 @@ first-order integration is not good enough.) The tyre forces are the seed's eqs.
 
 from __future__ import annotations
 
+import math
 from typing import Final
 
 from ..model import burckhardt, rolling_moment, slip, slip_dvx, slip_scale
@@ -49,6 +50,7 @@ def speed_step(
     share: float,
     scale: Floats = (1.0, 1.0),
     gam: float = 0.0,
+    cap: float = math.inf,
 ) -> tuple[float, list[float], list[float]]:
     """The new speed [m/s], tyre forces [N] and their derivatives in ``vx`` [N s/m].
 
@@ -56,7 +58,8 @@ def speed_step(
     speed, the old forces belong to the lost speed: a backward-Euler step from ``vx0``. ``wr``
     are the measured surface speeds ``omega Rr`` [m/s]; each ``driven`` wheel carries ``share``
     [N] of the loop's bias; ``scale`` the friction scales (front, rear) of the law, ``gam``
-    [m/s^2] ``g sin(grade)`` (uphill positive; from the accelerometer-aided filter, else 0).
+    [m/s^2] ``g sin(grade)`` (uphill positive; from the accelerometer-aided filter, else 0),
+    ``cap`` the friction ceiling a wheel lock proved (:func:`.aided._lock`; inf: none).
     """
     vx0, corr, anchored = loop.vx0, loop.corr - gam, loop.anchored
     drag_k, mass = m.drag_k, m.mass
@@ -73,7 +76,7 @@ def speed_step(
     dfdvs = [0.0, 0.0, 0.0, 0.0]
     for _ in range(NEWTON_MAX):
         av = vx if vx >= 0.0 else -vx
-        total, dtotal = _forces(m, vx, wr, fz, driven, share, forces, dfdvs, scale)
+        total, dtotal = _forces(m, vx, wr, fz, driven, share, forces, dfdvs, scale, cap)
         res = vx - rhs0 - h * alpha * (total - drag_k * vx * av) / mass
         dres = 1.0 - h * alpha * (dtotal - 2.0 * drag_k * av) / mass
         delta = res / (dres if dres > 0.2 else 0.2)
@@ -95,9 +98,11 @@ def _forces(
     forces: list[float],
     dfdvs: list[float],
     scale: Floats,
+    cap: float,
 ) -> tuple[float, float]:
     """Fill ``forces`` and ``dfdvs`` at speed ``vx`` (eqs. 3, 5, 6; driven wheels with their
-    share of the bias); return their sums. The hot loop: one division for the four slips."""
+    share of the bias; friction within ``cap``); return their sums. The hot loop: one division
+    for the four slips."""
     inv, sg = slip_scale(vx, m.v_floor)
     c1s, c2s, c3s = m.c1, m.c2, m.c3
     total: float = 0.0
@@ -106,7 +111,10 @@ def _forces(
         ds = wr[i] - vx
         mu, slope = burckhardt(ds * inv, c1s[i], c2s[i], c3s[i])  # slip: eq. 3, sign corrected
         k: float = scale[0] if i < 2 else scale[1]
-        fx = k * mu * fz[i]
+        mu *= k
+        if mu > cap or mu < -cap:  # past the ceiling: flat (inf, the default, never is)
+            mu, k = (cap if mu > 0.0 else -cap), 0.0
+        fx = mu * fz[i]
         dfdv = k * fz[i] * slope * (-inv - ds * sg * inv)
         if driven[i]:
             fx += share

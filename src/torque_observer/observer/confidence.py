@@ -20,7 +20,9 @@ from four sources, taken as independent (docs/design.md s.7):
 
 The flag ``mismatch`` says the tyre law disagrees with the car: the driven axle's scale has
 moved more than ``mismatch_share`` from 1, the bias carries more than that share of the
-driven axle's force, or the accelerometer contradicts more than that share of the forces.
+driven axle's force, the accelerometer contradicts more than that share of the forces, or a
+wheel lock has put a ceiling on the friction (:func:`.aided._lock`; the law's share then
+takes the ceiling's own uncertainty).
 """
 
 from __future__ import annotations
@@ -105,8 +107,16 @@ def confidence(
         share = b / (al if al > floor else floor)
     # with the accelerometer: the law's forces it contradicts (either axle's: not told apart)
     witness = 0.0 if s.aid is None else s.aid.law_share
+    # a friction ceiling from a wheel lock (:func:`.aided._lock`): the law's peak is wrong, and
+    # the ceiling is as good as the measured force: the accelerometer's noise and what is left
+    # of its offset, in friction, relative to the ceiling
+    cap = math.inf if s.aid is None else s.aid.cap
+    s_cap = 0.0
+    if cap != math.inf:
+        e_mu = (p.aid.accel_noise + c_.offset_share * p.aid.offset_sigma) / G
+        s_cap = e_mu / cap if e_mu < cap else 1.0
     mismatch = (moved > c_.mismatch_share or share > c_.mismatch_share
-                or witness > c_.mismatch_share)
+                or witness > c_.mismatch_share or cap != math.inf)
     sg = _grade_sigma(p, s)
     spread = 0.0
     for i in range(4):
@@ -115,7 +125,7 @@ def confidence(
     lag = 2.0 / p.theta
     out = [0.0, 0.0]
     for axle in range(2):
-        s_law = c_.law_error + share
+        s_law = c_.law_error + share + s_cap
         if axle != driven_axle:
             s_law += moved
         var = ms[0] if axle == 0 else ms[1]

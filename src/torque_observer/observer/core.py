@@ -110,6 +110,7 @@ def step(
     scale: Floats = loop.scale
     aid: AidState | None = None
     gam = 0.0
+    cap = math.inf
     if ax is not None and p.aid.enabled:
         # the accelerometer-aided speed and grade (project, :mod:`.aided`); the chassis row
         # takes the grade from it
@@ -118,9 +119,10 @@ def step(
             ax if s.ax is None else s.ax, tuple(wr), tuple(fz), scale, loop.vref,
         )
         gam = grade_force(p.aid, aid.gam)
+        cap = aid.cap
     share = loop.loop.bias / p.drivetrain.n_driven
     vx, forces, dfdvs = speed_step(
-        m, s, h, loop, tuple(wr), tuple(fz), p.drivetrain.driven, share, scale, gam
+        m, s, h, loop, tuple(wr), tuple(fz), p.drivetrain.driven, share, scale, gam, cap
     )
     # per wheel: the model term u (eq. 1/7), then the exact hold of eqs. 10/11
     rows = hold(p.theta, h)

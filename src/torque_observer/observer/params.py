@@ -84,6 +84,9 @@ class AidParams:
     force_noise: float = 150.0  #: [N] the force balance's noise besides ax (wheel-speed noise)
     min_speed: float = 2.0  #: [m/s] the force balance is used above this speed ...
     max_slip: float = 0.15  #: ... while no wheel slips more than this [-]
+    #: [s] time constant of the friction ceiling a wheel lock proves (:func:`.aided._lock`;
+    #: 0: off)
+    lock_time: float = 0.0
 
 
 @dataclass(frozen=True)
