@@ -127,7 +127,7 @@ def test_an_icy_lock_puts_the_truths_friction_peak_on_the_law():
     ceiling it learns is the road's sliding friction in the truth (|sum Fx| / sum Fz while the
     wheels slide), the torques through the lock get better and the speed stays within 0.3 m/s.
     """
-    t, cap, truth = _caps("icy-road", "accelerometer", "friction", "lock")
+    t, cap, truth = _caps("icy-road", "accelerometer", "friction")
     tt = truth["time"]
     wheels = ("FL", "FR", "RL", "RR")
     fx = sum(np.asarray(truth[f"force_{w}"], dtype=float) for w in wheels)
@@ -138,8 +138,8 @@ def test_an_icy_lock_puts_the_truths_friction_peak_on_the_law():
     learnt = cap[(t > 5.5) & (t < 6.5)]
     assert np.isfinite(learnt).all()
     assert float(np.median(learnt)) == pytest.approx(mu_true, rel=0.25)
-    _, before = run("icy-road", "accelerometer", "friction")
-    _, after = run("icy-road", "accelerometer", "friction", "lock")
+    _, before = run("icy-road", "accelerometer", "friction", "no-lock")
+    _, after = run("icy-road", "accelerometer", "friction")
     for a, b in zip(pct(after), pct(before), strict=True):
         assert a < 0.8 * b
     assert after.speed_max <= 0.3
@@ -148,8 +148,8 @@ def test_an_icy_lock_puts_the_truths_friction_peak_on_the_law():
 @pytest.mark.parametrize("scenario", ["nominal-braking", "wet-mixed-drive"])
 def test_no_ceiling_where_no_wheel_locks(scenario):
     """Where no wheel slides, the ceiling is never set and the estimates are those without it."""
-    _, cap, _ = _caps(scenario, "accelerometer", "friction", "lock")
+    _, cap, _ = _caps(scenario, "accelerometer", "friction")
     assert np.isinf(cap).all()
-    _, without = run(scenario, "accelerometer", "friction")
-    _, with_lock = run(scenario, "accelerometer", "friction", "lock")
+    _, without = run(scenario, "accelerometer", "friction", "no-lock")
+    _, with_lock = run(scenario, "accelerometer", "friction")
     assert pct(with_lock) == pct(without)

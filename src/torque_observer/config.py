@@ -123,7 +123,7 @@ class ObserverConfig:
     grade_rate: float = 0.05  #: [m/s^2 / sqrt(s)] how fast g sin(grade) may change (random walk)
     #: [s] time constant of the friction ceiling a wheel lock proves with the accelerometer
     #: (docs/design.md s.7); 0: off
-    lock_time: float = 0.0
+    lock_time: float = 0.1
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,10 @@ measurements:
   slides (the law is least known there): it holds the speed in sustained braking, where the
   integrated ``ax`` alone would drift.
 
+And one adaptation (:func:`_lock`): a wheel that slides while the measured total is far below
+the law's proves a low friction peak; the ceiling it gives caps every wheel's law friction,
+here and in the chassis row.
+
 Observability: the grade is seen only through the kinematics against a speed reference, so it
 adapts only while one is there (free rolling, standstill) and holds otherwise; the offset
 cannot be told from the grade by these sensors (a 0.01 m/s error of the reference speed moves
@@ -169,13 +173,15 @@ def _lock(
 ) -> float:
     """The friction ceiling [-] a wheel lock proves, with the accelerometer (project).
 
-    Observability condition: every wheel slides (slip beyond ``max_slip`` at the filter's speed
+    Observability condition: a wheel slides (slip beyond ``max_slip`` at the filter's speed
     ``v``) while the measured total force is below :data:`LOCK_SHARE` of the law's there. Past
     the law's peak its force hardly changes with the speed, so the speed's error does not
     enter; the law says such a deceleration cannot lock a wheel, which no shape error of a
     calibrated law explains: the road's friction peak is low (ice). Sliding, each wheel carries
-    its sliding friction, so the measured mean friction ``|F| / sum Fz`` is that peak (a little
-    under it). ``F = M ((ax - offset) c - o) + F_aero``, ``o`` the part of the filter's ``gam``
+    its sliding friction, so with every wheel sliding the measured mean friction
+    ``|F| / sum Fz`` is that peak (a little under it); with only some sliding it is less than
+    the peak, so it sets a first ceiling or raises one, never lowers it (the spin-up after a
+    release would). ``F = M ((ax - offset) c - o) + F_aero``, ``o`` the part of the filter's ``gam``
     the chassis row takes as offset (:func:`grade_force`): the offset's error would otherwise be
     half of an icy road's force. The ceiling follows it with ``lock_time`` and holds otherwise;
     it is dropped (inf) when the measured mean friction passes :data:`LOCK_RELEASE` times the

@@ -86,7 +86,7 @@ class AidParams:
     max_slip: float = 0.15  #: ... while no wheel slips more than this [-]
     #: [s] time constant of the friction ceiling a wheel lock proves (:func:`.aided._lock`;
     #: 0: off)
-    lock_time: float = 0.0
+    lock_time: float = 0.1
 
 
 @dataclass(frozen=True)
