@@ -44,10 +44,10 @@ def _clip_fz(p: Params, load: Sequence[float]) -> list[float]:
     """Loads clipped to what the model can take: >= 0 and a loaded radius >= R0 / 2."""
     top = 0.5 * p.vehicle.r0 * p.vehicle.kz
     ld: Floats = tuple(load)  # (compiled: a tuple is indexed natively, a Sequence is not)
-    out = [0.0, 0.0, 0.0, 0.0]
+    out: list[float] = []  # (compiled: appended, as a list literal boxes its zeros first)
     for i in range(4):
         f: float = ld[i]
-        out[i] = top if f > top else f if f > 0.0 else 0.0
+        out.append(top if f > top else f if f > 0.0 else 0.0)
     return out
 
 
@@ -100,13 +100,14 @@ def step(
     m = p.vehicle
     fz = _clip_fz(p, load)
     om1: Floats = tuple(omega)
-    rl = [0.0] * 4
-    wr = [0.0] * 4
-    _radii(m, s.radius, om1, fz, rl, wr)
+    rl, wr = _radii(m, s.radius, om1, fz)
     free = free_rolling(p, s, brake)
     loop = speed_loop(p, s, t, h, tuple(wr), tuple(rl), free)
     if loop.radius != s.radius:  # the radius adapted: this sample's forces take it already
-        _radii(m, loop.radius, om1, fz, rl, wr)
+        rl, wr = _radii(m, loop.radius, om1, fz)
+    # the tuples the steps below take, built once (each `tuple(...)` builds a new one)
+    wr4: Floats = tuple(wr)
+    fz4: Floats = tuple(fz)
     scale: Floats = loop.scale
     aid: AidState | None = None
     gam = 0.0
@@ -115,18 +116,18 @@ def step(
         # takes the grade from it
         aid = aided_step(
             m, p.aid, s.aid if s.aid is not None else start(p.aid, s.vx, s.t), t, h, ax,
-            ax if s.ax is None else s.ax, tuple(wr), tuple(fz), scale, loop.vref,
+            ax if s.ax is None else s.ax, wr4, fz4, scale, loop.vref,
         )
         gam = grade_force(p.aid, aid.gam)
     share = loop.loop.bias / p.drivetrain.n_driven
     vx, forces, dfdvs = speed_step(
-        m, s, h, loop, tuple(wr), tuple(fz), p.drivetrain.driven, share, scale, gam
+        m, s, h, loop, wr4, fz4, p.drivetrain.driven, share, scale, gam
     )
     # per wheel: the model term u (eq. 1/7), then the exact hold of eqs. 10/11
     rows = hold(p.theta, h)
-    w_new = [0.0, 0.0, 0.0, 0.0]
-    tau_new = [0.0, 0.0, 0.0, 0.0]
-    us = [0.0, 0.0, 0.0, 0.0]
+    w_new: list[float] = []
+    tau_new: list[float] = []
+    us: list[float] = []
     om0: Floats = s.omega
     u0: Floats = s.u
     w0s: Floats = s.w
@@ -134,9 +135,9 @@ def step(
     for i in range(4):
         om = om1[i]
         u = -(rl[i] * forces[i] + rolling_moment(om, fz[i], rl[i], m.f_r)) / m.inertia[i]
-        us[i] = u
-        w_new[i] = advance(rows.w, w0s[i], t0s[i], om0[i], u0[i], om, u)
-        tau_new[i] = advance(rows.tau, w0s[i], t0s[i], om0[i], u0[i], om, u)
+        us.append(u)
+        w_new.append(advance(rows.w, w0s[i], t0s[i], om0[i], u0[i], om, u))
+        tau_new.append(advance(rows.tau, w0s[i], t0s[i], om0[i], u0[i], om, u))
     # below low_speed the estimates are degraded; once above, they settle for settle_time
     t_init = t if (vx if vx >= 0.0 else -vx) < p.low_speed else loop.t_init
     new = State(
@@ -147,16 +148,17 @@ def step(
 
 
 def _radii(
-    m: VehicleParams, radius: Floats, om: Floats, fz: list[float], rl: list[float],
-    wr: list[float],
-) -> None:
-    """Fill the loaded radii ``rl`` (eq. 2) [m] and surface speeds ``wr = omega Rr`` (eq. 4)
-    [m/s], each axle's free radius R0 times its ``radius`` scale
-    (:func:`.drivetrain.adapt_radius`)."""
+    m: VehicleParams, radius: Floats, om: Floats, fz: list[float]
+) -> tuple[list[float], list[float]]:
+    """The loaded radii ``rl`` (eq. 2) [m] and surface speeds ``wr = omega Rr`` (eq. 4) [m/s],
+    each axle's free radius R0 times its ``radius`` scale (:func:`.drivetrain.adapt_radius`)."""
+    rl: list[float] = []
+    wr: list[float] = []
     for i in range(4):
         r0 = m.r0 * (radius[0] if i < 2 else radius[1])
-        rl[i] = loaded_radius(r0, fz[i], m.kz)
-        wr[i] = om[i] * rolling_radius(r0, fz[i], m.kz, m.rr_factor)
+        rl.append(loaded_radius(r0, fz[i], m.kz))
+        wr.append(om[i] * rolling_radius(r0, fz[i], m.kz, m.rr_factor))
+    return rl, wr
 
 
 def _finite(s: State) -> bool:
@@ -225,12 +227,15 @@ def is_degraded(p: Params, s: State) -> bool:
 def _check4(name: str, values: Sequence[float]) -> Floats:
     """``values`` as a tuple of 4 floats, or a clear error. (The tuple is what the step takes:
     compiled, a fixed-length one would be boxed again at each call.)"""
-    if len(values) != 4:
-        raise ValueError(f"{name} needs 4 values (FL, FR, RL, RR), got {len(values)}")
-    a = float(values[0])
-    b = float(values[1])
-    c = float(values[2])
-    d = float(values[3])
+    # (compiled: a tuple is indexed natively, a Sequence generically; tuple() of a tuple is
+    # the tuple itself)
+    v: tuple[SupportsFloat, ...] = tuple(values)
+    if len(v) != 4:
+        raise ValueError(f"{name} needs 4 values (FL, FR, RL, RR), got {len(v)}")
+    a = float(v[0])
+    b = float(v[1])
+    c = float(v[2])
+    d = float(v[3])
     if not _is_finite(a + b + c + d):
         raise ValueError(f"{name} must be finite, got {(a, b, c, d)}")
     return (a, b, c, d)

@@ -54,11 +54,11 @@ def smooth(p: Params, prev: Smoothed | None, s: State, restart: bool) -> Smoothe
     a = h / (p.smoother.time_constant + h)
     band_t = p.smoother.band
     band_f = band_t / p.vehicle.r0
-    torque = [0.0, 0.0, 0.0, 0.0]
-    force = [0.0, 0.0, 0.0, 0.0]
+    torque: list[float] = []  # (compiled: appended, as a list literal boxes its zeros first)
+    force: list[float] = []
     for i in range(4):
-        torque[i] = _follow(p_t[i], x_t[i], a, band_t)
-        force[i] = _follow(p_f[i], x_f[i], a, band_f)
+        torque.append(_follow(p_t[i], x_t[i], a, band_t))
+        force.append(_follow(p_f[i], x_f[i], a, band_f))
     return Smoothed(s.t, tuple(torque), tuple(force))
 
 
