@@ -10,6 +10,7 @@ aiding is tested against the simulator in tests/test_aiding.py.
 from __future__ import annotations
 
 import math
+import pickle
 
 import pytest
 
@@ -91,3 +92,29 @@ def test_a_non_finite_ax_is_refused(bad):
     with pytest.raises(ValueError, match="ax must be finite"):
         obs.update(0.0, (80.0,) * 4, (4000.0,) * 4, None, bad)
     assert obs.state is None
+
+
+@pytest.mark.parametrize("kind", ["installed", "pure"])
+def test_the_state_and_estimate_read_like_the_named_tuples_they_replace(kind):
+    """``State``, ``LoopState`` and ``Estimate`` are native classes when compiled; what the
+    project uses of their NamedTuple form still holds: fields in order, ``_replace``, equality,
+    ``repr``, pickling of the estimate (a copy equal to the original, of the same class)."""
+    cls = Observer if kind == "installed" else load_pure("observer.core").Observer
+    obs = cls(CFG)
+    for t, omega, load, brake, ax in profile(20):
+        est = obs.update(t, omega, load, brake, ax)
+    s = obs.state
+    for record in (est, s, s.loop):
+        assert tuple(record) == tuple(getattr(record, f) for f in record._fields)
+        assert record._asdict() == dict(zip(record._fields, record, strict=True))
+        assert repr(record).startswith(f"{type(record).__name__}({record._fields[0]}=")
+    for record in (est, s.loop):  # (a State holds an AidState, which does not pickle)
+        back = pickle.loads(pickle.dumps(record))
+        assert type(back) is type(record) and back == record and back is not record
+    assert est._fields[:4] == ("t", "torque", "force", "speed") and len(est._fields) == 15
+    moved = est._replace(speed=est.speed + 1.0)
+    assert moved.speed == est.speed + 1.0 and moved != est
+    assert moved._replace(speed=est.speed) == est
+    assert s._replace(loop=s.loop._replace(bias=5.0)).loop.bias == 5.0 and s.loop.bias != 5.0
+    with pytest.raises(ValueError, match="unexpected field names: \\['nope'\\]"):
+        est._replace(nope=1.0)
