@@ -4,7 +4,7 @@ Built on every update, so written for the compiled module (mypyc, docs/observer.
 classes (native when compiled: floats unboxed, built by one C call), not NamedTuples, whose
 construction runs Python code (:mod:`.hold`). :class:`Record` gives them what the project uses
 of a NamedTuple: ``_fields``, iteration in field order, ``_replace``, ``_asdict``, equality
-field by field and the same ``repr``.
+field by field, the same ``repr`` and pickling. They are no tuples: no indexing, no hash.
 """
 
 from __future__ import annotations
