@@ -22,16 +22,18 @@ import importlib.util
 import io
 import locale
 import os
+import re
 import stat
 import sys
 import tempfile
 from base64 import b64decode
-from collections.abc import Collection, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, cast
 
 import can
+from can.io.trc import TRCFileVersion
 
 from .errors import FileError
 
@@ -315,27 +317,32 @@ def _read(path: str | Path, stats: LogStats | None,
           keep: frozenset[tuple[int, bool]] | None) -> Iterator[can.Message | Foreign]:
     stats = stats if stats is not None else LogStats()
     name = "stdin" if str(path) == STDIO else str(path)
-    n = 0
     if str(path) == STDIO:
         yield from (_canutils(sys.stdin, stats) if keep is None
-                    else _canutils_frames(sys.stdin, stats, keep))
+                    else _canutils_frames(sys.stdin, stats, keep, [0]))
         return
     p = Path(path)
     check_input(p)
     suffix = p.suffix.lower()
+    #: the frames read so far, kept by the readers below in a cell (a counter per frame
+    #: here would be one more generator level per frame)
+    count = [0]
     try:
         if suffix == ".log":  # not .log.gz: python-can's reader decompresses that
             with p.open(encoding="utf-8", errors="replace") as fh:
-                frames = (_canutils(fh, stats) if keep is None
-                          else _canutils_frames(fh, stats, keep))
-                for msg in frames:
-                    n += 1
-                    yield msg
+                if keep is None:
+                    for msg in _canutils(fh, stats):
+                        count[0] += 1
+                        yield msg
+                else:
+                    yield from _canutils_frames(fh, stats, keep, count)
         elif suffix == ".csv" and keep is not None:
             with p.open(encoding=locale.getpreferredencoding(False)) as fh:  # as python-can
-                for msg in _csv_frames(fh, keep):
-                    n += 1
-                    yield msg
+                yield from _csv_frames(fh, keep, count)
+        elif suffix in (".asc", ".trc") and keep is not None:
+            with p.open(encoding=locale.getpreferredencoding(False)) as fh:  # as python-can
+                sieve = _AscSieve if suffix == ".asc" else _TrcSieve
+                yield from sieve(fh, keep).frames(count)
         else:
             with _open_mf4(p, name) if suffix == ".mf4" else can.LogReader(str(p)) as reader:
                 if suffix == ".blf" and _blf_truncated(p, reader):
@@ -343,7 +350,7 @@ def _read(path: str | Path, stats: LogStats | None,
                                     f"{getattr(reader, 'file_size', '?')} bytes, the file has "
                                     f"{os.stat(p).st_size}")
                 for msg in reader:
-                    n += 1
+                    count[0] += 1
                     if keep is None or msg.is_error_frame or (
                             msg.arbitration_id, msg.is_extended_id) in keep:
                         yield msg
@@ -355,9 +362,9 @@ def _read(path: str | Path, stats: LogStats | None,
         raise FileError(f"{name}: cannot read: {_reason(err)}") from err
     except Exception as err:  # python-can's readers raise a mix of parse and struct errors
         what = type(err).__name__ if not str(err) else str(err)
-        raise FileError(f"{name}: not a readable {p.suffix} log at frame {n + 1}: "
+        raise FileError(f"{name}: not a readable {p.suffix} log at frame {count[0] + 1}: "
                         f"{what}") from err
-    if n == 0:
+    if count[0] == 0:
         detail = f" ({stats.skipped} unparsable lines, {stats.first_bad})" if stats.skipped else ""
         raise FileError(f"{name}: no CAN frames{detail}")
 
@@ -368,60 +375,126 @@ _CAN_ID_MASK = 0x1FFFFFFF
 _SPECIAL_DATA = frozenset("#rR")
 
 
-def _canutils_frames(fh: IO[str], stats: LogStats,
-                     keep: frozenset[tuple[int, bool]]) -> Iterator[can.Message | Foreign]:
-    """candump ``-L`` text, foreign frames as their timestamps (:func:`read_frames`).
+def _candump_foreign(keep: frozenset[tuple[int, bool]]) -> Callable[[str], re.Match[str] | None]:
+    """``fullmatch`` of a candump line python-can reads as a classical data frame whose ID is
+    not in ``keep``; group 1 is its timestamp.
 
-    A classical data frame's line is split here; anything else (CAN FD, remote and error
-    frames, a line python-can might read otherwise or refuse) is handed to python-can's own
-    parser, one line at a time, so the two agree line for line.
+    Only the plainest lines match: ``(SECONDS.FRACTION) CHANNEL ID#DATA [R|T]`` with single
+    spaces, an ID of 3 hex digits (standard) or 8 with no flag bits (extended), the data in
+    hex pairs. python-can splits such a line into exactly these fields and parses each without
+    fail, so a line that matches is a foreign data frame for it too; any other line takes the
+    general path. The kept IDs are a negative look-ahead, so one call decides a foreign line.
     """
+    kept = sorted({f"{i:08X}" if ext else f"{i:03X}" for i, ext in keep
+                   if ext or i <= 0xFFF})
+    # no re.IGNORECASE: it costs twice the time per line; the letters' classes instead
+    ahead = "|".join("".join(f"[{c}{c.lower()}]" if c.isalpha() else c for c in k)
+                     for k in kept)
+    h = "[0-9A-Fa-f]"
+    return re.compile(r"\(([0-9]+\.[0-9]+)\) [!-~]+ " + (f"(?!(?:{ahead})#)" if kept else "")
+                      + rf"(?:{h}{{3}}|[01]{h}{{7}})#(?:{h}{h})*(?: [RTrt])?\n?",
+                      re.ASCII).fullmatch
+
+
+#: a candump line of a classical data frame as :func:`_candump_foreign` takes it, with its
+#: fields: timestamp, channel, ID, data, direction (or None)
+_CANDUMP_DATA = re.compile(r"\(([0-9]+\.[0-9]+)\) ([!-~]+) ([0-9A-Fa-f]{3}|[01][0-9A-Fa-f]{7})#"
+                           r"((?:[0-9A-Fa-f]{2})*)(?: ([RTrt]))?\n?", re.ASCII).fullmatch
+
+
+def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bool]],
+                     count: list[int]) -> Iterator[can.Message | Foreign]:
+    """candump ``-L`` text, foreign frames as their timestamps (:func:`read_frames`); adds the
+    frames to ``count[0]``.
+
+    A foreign data frame's line is recognised by one regular expression
+    (:func:`_candump_foreign`), a kept one's fields read by another; anything else (CAN FD,
+    remote and error frames, a line python-can might read otherwise or refuse) is split by
+    :func:`_canutils_split` or handed to python-can's own parser, one line at a time, so the
+    two agree line for line.
+    """
+    foreign = _candump_foreign(keep)
+    fields = _CANDUMP_DATA
     kept: dict[str, int | None] = {}  #: ID field -> the ID to keep, or None: a foreign ID
-    lineno = 0
-    for line in fh:
-        lineno += 1
-        parts = line.split()
-        if not parts:
-            continue
-        n = len(parts)
-        if n == 4 and len(parts[3]) == 1 and parts[3] in "rRtT":
-            is_rx = parts[3] in "rR"
-        elif n != 3 or (len(parts[2]) == 1 and parts[2] in "rRtT"):
-            yield from _canutils_line(line, lineno, stats, keep)
-            continue
-        else:
-            is_rx = True
-        cid, sep, data = parts[2].partition("#")
-        if cid in kept:
-            can_id = kept[cid]
-        else:
-            try:
-                can_id = int(cid, 16)
-            except ValueError:
-                can_id = -1
-            if not 0 <= can_id <= _CAN_ID_MASK:  # flags in the ID: python-can decodes them
-                yield from _canutils_line(line, lineno, stats, keep)
+    channels: dict[str, int | str] = {}
+    n = 0
+    try:
+        for lineno, line in enumerate(fh, 1):
+            m = foreign(line)
+            if m is not None:
+                n += 1
+                yield float(m[1])
                 continue
-            if (can_id, len(cid) > 3) not in keep:
-                can_id = None
-            if len(kept) < 4096:
-                kept[cid] = can_id
-        if not sep or (data and data[0] in _SPECIAL_DATA):
-            yield from _canutils_line(line, lineno, stats, keep)
-            continue
-        try:
-            ts = float(parts[0][1:-1])
+            m = fields(line)
+            if m is None:
+                for item in _canutils_split(line, lineno, stats, keep, kept):
+                    n += 1
+                    yield item
+                continue
+            ts, channel, cid, data, rx = m.groups()
+            ext = len(cid) > 3
+            can_id = int(cid, 16)
+            n += 1
+            if (can_id, ext) not in keep:
+                yield float(ts)
+                continue
+            ch = channels.get(channel)
+            if ch is None:
+                ch = channels[channel] = int(channel) if channel.isdigit() else channel
             payload = bytearray.fromhex(data)
+            yield can.Message(timestamp=float(ts), arbitration_id=can_id, is_extended_id=ext,
+                              is_rx=rx is None or rx in "rR", dlc=len(payload), data=payload,
+                              channel=ch)
+    finally:
+        count[0] += n
+
+
+def _canutils_split(line: str, lineno: int, stats: LogStats, keep: frozenset[tuple[int, bool]],
+                    kept: dict[str, int | None]) -> Iterator[can.Message | Foreign]:
+    """One candump line that is not of the plainest kind: a classical data frame's line split
+    here, anything else through :func:`_canutils_line`."""
+    parts = line.split()
+    if not parts:
+        return
+    n = len(parts)
+    if n == 4 and len(parts[3]) == 1 and parts[3] in "rRtT":
+        is_rx = parts[3] in "rR"
+    elif n != 3 or (len(parts[2]) == 1 and parts[2] in "rRtT"):
+        yield from _canutils_line(line, lineno, stats, keep)
+        return
+    else:
+        is_rx = True
+    cid, sep, data = parts[2].partition("#")
+    if cid in kept:
+        can_id = kept[cid]
+    else:
+        try:
+            can_id = int(cid, 16)
         except ValueError:
+            can_id = -1
+        if not 0 <= can_id <= _CAN_ID_MASK:  # flags in the ID: python-can decodes them
             yield from _canutils_line(line, lineno, stats, keep)
-            continue
-        if can_id is None:
-            yield ts
-            continue
-        channel = parts[1]
-        yield can.Message(timestamp=ts, arbitration_id=can_id, is_extended_id=len(cid) > 3,
-                          is_rx=is_rx, dlc=len(payload), data=payload,
-                          channel=int(channel) if channel.isdigit() else channel)
+            return
+        if (can_id, len(cid) > 3) not in keep:
+            can_id = None
+        if len(kept) < 4096:
+            kept[cid] = can_id
+    if not sep or (data and data[0] in _SPECIAL_DATA):
+        yield from _canutils_line(line, lineno, stats, keep)
+        return
+    try:
+        ts = float(parts[0][1:-1])
+        payload = bytearray.fromhex(data)
+    except ValueError:
+        yield from _canutils_line(line, lineno, stats, keep)
+        return
+    if can_id is None:
+        yield ts
+        return
+    channel = parts[1]
+    yield can.Message(timestamp=ts, arbitration_id=can_id, is_extended_id=len(cid) > 3,
+                      is_rx=is_rx, dlc=len(payload), data=payload,
+                      channel=int(channel) if channel.isdigit() else channel)
 
 
 def _canutils_line(line: str, lineno: int, stats: LogStats,
@@ -441,10 +514,11 @@ def _canutils_line(line: str, lineno: int, stats: LogStats,
             yield float(msg.timestamp)
 
 
-def _csv_frames(fh: IO[str], keep: frozenset[tuple[int, bool]]) -> Iterator[can.Message | Foreign]:
+def _csv_frames(fh: IO[str], keep: frozenset[tuple[int, bool]],
+                count: list[int]) -> Iterator[can.Message | Foreign]:
     """python-can's CSV log (its CSVReader's parse, line for line), foreign frames as their
     timestamps: their fields converted (so that a bad one raises as python-can would) but no
-    :class:`can.Message` built."""
+    :class:`can.Message` built; adds the frames to ``count[0]``."""
     if next(fh, None) is None:  # the header
         return
     ids: dict[str, int] = {}
@@ -459,12 +533,167 @@ def _csv_frames(fh: IO[str], keep: frozenset[tuple[int, bool]]) -> Iterator[can.
         n = int(dlc)
         payload = b64decode(data)
         ext = extended == "1"
+        count[0] += 1
         if error != "1" and (can_id, ext) not in keep:
             yield ts
             continue
         yield can.Message(timestamp=ts, is_remote_frame=(remote == "1"), is_extended_id=ext,
                           is_error_frame=(error == "1"), arbitration_id=can_id, dlc=n,
                           data=payload)
+
+
+#: the most foreign frames a sieve holds back before it lets python-can read one whole (a
+#: bound on its memory through a long stretch of foreign frames only)
+_SIEVE_HOLD = 4096
+
+
+class _Sieve:
+    """Lines for one of python-can's text readers with the foreign data frames taken out.
+
+    python-can's reader pulls its lines from :meth:`_lines`; a line that :meth:`_foreign`
+    recognises as a foreign data frame (the plainest kind only: python-can parses such a line
+    without fail, into a frame of that ID) is not passed on, its timestamp is held back, as
+    python-can's reader would compute it from its state at that line (the reader has read
+    every line before it). The held timestamps come out in file order before the next frame
+    the reader gives (:meth:`frames`), and before the exception it raises, so the frames, the
+    order and the errors are the plain reader's. The header is left to the reader whole.
+    """
+
+    reader: Any
+
+    def __init__(self, fh: IO[str], keep: frozenset[tuple[int, bool]]) -> None:
+        self.fh = fh
+        self.keep = keep
+        self.held: list[float] = []
+        self.body = False  #: the reader has read its header
+        self._iter = self._lines()
+        #: ID field -> True: foreign, False: kept
+        self._foreign_ids: dict[str, bool] = {}
+
+    def __iter__(self) -> Iterator[str]:
+        return self._iter
+
+    def close(self) -> None:
+        """The reader closes its file when it ends; the caller owns this one."""
+
+    def _lines(self) -> Iterator[str]:
+        held, foreign = self.held, self._foreign
+        for line in self.fh:
+            if self.body and len(held) < _SIEVE_HOLD:
+                ts = foreign(line)
+                if ts is not None:
+                    held.append(ts)
+                    continue
+            yield line
+
+    def _foreign(self, line: str) -> float | None:
+        raise NotImplementedError
+
+    def _is_foreign(self, cid: str, ext: bool) -> bool:
+        key = cid if not ext else cid + "x"
+        known = self._foreign_ids.get(key)
+        if known is None:
+            known = (int(cid, 16), ext) not in self.keep
+            if len(self._foreign_ids) < 4096:
+                self._foreign_ids[key] = known
+        return known
+
+    def frames(self, count: list[int]) -> Iterator[can.Message | Foreign]:
+        """The reader's frames, foreign ones as their timestamps (whether the sieve or the
+        reader read them); adds them to ``count[0]``."""
+        held, keep = self.held, self.keep
+        reader = iter(self.reader)
+        n = 0
+        try:
+            while True:
+                try:
+                    msg = next(reader)
+                except StopIteration:
+                    break
+                except Exception:
+                    n += len(held)
+                    yield from held  # the frames before the line python-can refused
+                    held.clear()
+                    raise
+                if held:
+                    n += len(held)
+                    yield from held
+                    held.clear()
+                n += 1
+                if msg.is_error_frame or (msg.arbitration_id, msg.is_extended_id) in keep:
+                    yield msg
+                else:
+                    yield float(msg.timestamp)
+            n += len(held)
+            yield from held
+            held.clear()
+        finally:
+            count[0] += n
+
+
+#: a classical data frame's line of a hexadecimal ASC log (stripped): timestamp, ID (``x``:
+#: extended); python-can splits it into these fields and parses each without fail
+_ASC_DATA = re.compile(r"[ \t]*([0-9]+\.[0-9]+) [0-9]+ +([0-9A-Fa-f]{1,8})([xX]?) +[RrTt][xX] +"
+                       r"[dD] [0-8](?: [0-9A-Fa-f]{2})*[ \t]*\n?", re.ASCII).fullmatch
+
+
+class _AscSieve(_Sieve):
+    """:class:`_Sieve` for python-can's ASC reader: a foreign frame's time is its timestamp
+    plus the reader's ``start_time`` (as python-can adds them), on hexadecimal logs only."""
+
+    def __init__(self, fh: IO[str], keep: frozenset[tuple[int, bool]]) -> None:
+        super().__init__(fh, keep)
+        sieve = self
+
+        class Reader(can.ASCReader):
+            def _extract_header(self) -> None:
+                super()._extract_header()
+                sieve.body = self.base == "hex"
+
+        self.reader = Reader(self)  # type: ignore[arg-type]
+
+    def _foreign(self, line: str) -> float | None:
+        m = _ASC_DATA(line)
+        if m is None or not self._is_foreign(m[2], m[3] != ""):
+            return None
+        return float(m[1]) + self.reader.start_time  # type: ignore[no-any-return]
+
+
+#: a data frame's line of a TRC 2.x log with python-can's columns ``N,O,T,B,I,d,R,L,D``
+#: (stripped): time offset [ms], ID (5 digits or more: extended)
+_TRC_DATA = re.compile(r"[ \t]*[0-9]+ +([0-9]+\.[0-9]+) +DT +[0-9]+ +([0-9A-Fa-f]{1,8}) +[!-~]+ +"
+                       r"[!-~]+ +[1-8] +[0-9A-Fa-f]{2}(?: +[0-9A-Fa-f]{2})*[ \t]*\n?",
+                       re.ASCII).fullmatch
+#: the TRC columns :data:`_TRC_DATA` reads, as python-can's writer writes them
+_TRC_COLUMNS = {c: i for i, c in enumerate("N,O,T,B,I,d,R,L,D".split(","))}
+
+
+class _TrcSieve(_Sieve):
+    """:class:`_Sieve` for python-can's TRC reader: a foreign frame's time is its offset / 1000
+    plus the reader's start time (as python-can computes it), on version 2.x logs with
+    python-can's columns only."""
+
+    def __init__(self, fh: IO[str], keep: frozenset[tuple[int, bool]]) -> None:
+        super().__init__(fh, keep)
+        sieve = self
+
+        class Reader(can.TRCReader):
+            def _extract_header(self) -> str:
+                line = super()._extract_header()
+                sieve.body = (self.columns == _TRC_COLUMNS and self.file_version in (
+                    TRCFileVersion.V2_0, TRCFileVersion.V2_1))
+                return line
+
+        self.reader = Reader(self)  # type: ignore[arg-type]
+
+    def _foreign(self, line: str) -> float | None:
+        m = _TRC_DATA(line)
+        if m is None:
+            return None
+        cid = m[2]
+        if not self._is_foreign(cid, len(cid) > 4):
+            return None
+        return float(m[1]) / 1000 + self.reader._start_time  # type: ignore[no-any-return]
 
 
 def skipped_line(path: str | Path, stats: LogStats) -> str | None:
