@@ -656,7 +656,7 @@ class _AscSieve(_Sieve):
         m = _ASC_DATA(line)
         if m is None or not self._is_foreign(m[2], m[3] != ""):
             return None
-        return float(m[1]) + self.reader.start_time  # type: ignore[no-any-return]
+        return float(m[1]) + self.reader.start_time
 
 
 #: a data frame's line of a TRC 2.x log with python-can's columns ``N,O,T,B,I,d,R,L,D``
@@ -665,7 +665,7 @@ _TRC_DATA = re.compile(r"[ \t]*[0-9]+ +([0-9]+\.[0-9]+) +DT +[0-9]+ +([0-9A-Fa-f
                        r"[!-~]+ +[1-8] +[0-9A-Fa-f]{2}(?: +[0-9A-Fa-f]{2})*[ \t]*\n?",
                        re.ASCII).fullmatch
 #: the TRC columns :data:`_TRC_DATA` reads, as python-can's writer writes them
-_TRC_COLUMNS = {c: i for i, c in enumerate("N,O,T,B,I,d,R,L,D".split(","))}
+_TRC_COLUMNS = {c: i for i, c in enumerate(["N", "O", "T", "B", "I", "d", "R", "L", "D"])}
 
 
 class _TrcSieve(_Sieve):
@@ -693,7 +693,7 @@ class _TrcSieve(_Sieve):
         cid = m[2]
         if not self._is_foreign(cid, len(cid) > 4):
             return None
-        return float(m[1]) / 1000 + self.reader._start_time  # type: ignore[no-any-return]
+        return float(m[1]) / 1000 + self.reader._start_time
 
 
 def skipped_line(path: str | Path, stats: LogStats) -> str | None:
