@@ -12,6 +12,7 @@ sent as 0 if non-finite). Output frames carry AUTOSAR E2E Profile 2 (see :mod:`.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import struct
@@ -26,6 +27,7 @@ import cantools
 from cantools.database.can import Database
 from cantools.database.can import Message as DbcMessage
 from cantools.database.utils import format_or
+from e2e.p02 import e2e_p02_protect as _p02_protect
 
 from . import e2e
 from .canconfig import ALL_ONES, PROJECT_DBC, WHEELS, InputConfig
@@ -851,6 +853,29 @@ _AXLE_NAMES = {q: ((f"{q}_{WHEELS[0]}", f"{q}_{WHEELS[1]}"),
                    (f"{q}_{WHEELS[2]}", f"{q}_{WHEELS[3]}")) for q in ("Torque", "Force")}
 
 
+class TxFrame(can.Message):
+    """A :class:`can.Message` of a data frame built with its fields only: what the encoder sends
+    every tick. python-can's constructor takes every field by keyword and converts the data; this
+    one sets the slots directly (the same values as ``can.Message(timestamp=t,
+    arbitration_id=frame_id, is_extended_id=extended, dlc=len(data), data=data)``)."""
+
+    __slots__ = ()
+
+    def __init__(self, t: float, frame_id: int, extended: bool, data: bytearray) -> None:
+        self.timestamp = t
+        self.arbitration_id = frame_id
+        self.is_extended_id = extended
+        self.is_remote_frame = False
+        self.is_error_frame = False
+        self.channel = None
+        self.is_fd = False
+        self.is_rx = True
+        self.bitrate_switch = False
+        self.error_state_indicator = False
+        self.data = data
+        self.dlc = len(data)
+
+
 class OutputEncoder:
     """Builds the E2E-protected estimate and status frames; holds the alive counters."""
 
@@ -860,6 +885,8 @@ class OutputEncoder:
         self._codecs: dict[str, MessageCodec] = {}
         #: (message, its signals given) -> MessageCodec.packer of them
         self._packers: dict[tuple[str, ...], Callable[..., bytearray]] = {}
+        #: the packers of :meth:`estimate_frames`, made on its first call
+        self._est_plans: tuple[Callable[..., bytearray], ...] | None = None
         problems = []
         names = {m.name for m in db.messages}
         wanted = dict(OUTPUT_SIGNALS)
@@ -935,19 +962,28 @@ class OutputEncoder:
     def _frame(self, mname: str, values: dict[str, Any], t: float) -> can.Message:
         """Message ``mname`` with ``values`` (physical, already in range), its alive counter
         and CRC (Profile 2) written, timestamped ``t`` [s]."""
-        frame_id, extended, length = self._headers[mname]
-        counter = self.counters[mname]
-        self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
         key = (mname, *values)
         pack = self._packers.get(key)
         if pack is None:
             pack = self._codecs[mname].packer(key[1:])
             if len(self._packers) < 64:  # the callers' few sets of signals
                 self._packers[key] = pack
-        data = pack(*values.values())
-        e2e.protect(data, self.ids[mname], counter)
-        return can.Message(timestamp=t, arbitration_id=frame_id, is_extended_id=extended,
-                           dlc=length, data=data)
+        return self._send(mname, pack(*values.values()), t)
+
+    def _send(self, mname: str, data: bytearray, t: float) -> can.Message:
+        """Payload ``data`` of message ``mname`` with its alive counter and CRC written (as
+        :func:`.e2e.protect` writes them), timestamped ``t`` [s]."""
+        frame_id, extended, _ = self._headers[mname]
+        counter = self.counters[mname]
+        self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
+        data[1] = (data[1] & 0xF0) | counter
+        _p02_protect(data, self.ids[mname], length=len(data), increment_counter=False)
+        return TxFrame(t, frame_id, extended, data)
+
+    def _plan(self, mname: str, names: Sequence[str]) -> Callable[..., bytearray]:
+        """The packer of message ``mname``'s signals ``names`` (positional: a tick's frames
+        are packed without building a dict of their values)."""
+        return self._codecs[mname].packer(names)
 
     def clamp_estimate(
         self, t: float, valid: bool, degraded: bool, reset: bool, speed: float,
@@ -970,32 +1006,57 @@ class OutputEncoder:
                          *extra)
 
     def estimate_frames(self, p: Published) -> list[can.Message]:
-        """Torque front/rear, force front/rear and speed frames, timestamped ``p.t`` [s]."""
+        """Torque front/rear, force front/rear and speed frames, timestamped ``p.t`` [s].
+
+        Packed by the packers of :meth:`_estimate_plans`, made once: the same bytes as
+        :meth:`_frame` with each frame's values by name."""
+        plans = self._est_plans
+        if plans is None:
+            plans = self._est_plans = self._estimate_plans()
+        torque, force, speed = plans
         v, d = int(p.valid), int(p.degraded and p.valid)
         t = p.t
-        frame = self._frame
+        send = self._send
         tq, fx = p.torque, p.force
-        (tl, tr), (tl2, tr2) = _AXLE_NAMES["Torque"]
-        (fl, fr), (fl2, fr2) = _AXLE_NAMES["Force"]
         frames = [
-            frame("WheelTorqueEstimate", {"TorqueAxle": 0, "TorqueValid": v,
-                                          "TorqueDegraded": d, tl: tq[0], tr: tq[1]}, t),
-            frame("WheelTorqueEstimate", {"TorqueAxle": 1, "TorqueValid": v,
-                                          "TorqueDegraded": d, tl2: tq[2], tr2: tq[3]}, t),
-            frame("TireForceEstimate", {"ForceAxle": 0, "ForceValid": v, "ForceDegraded": d,
-                                        fl: fx[0], fr: fx[1]}, t),
-            frame("TireForceEstimate", {"ForceAxle": 1, "ForceValid": v, "ForceDegraded": d,
-                                        fl2: fx[2], fr2: fx[3]}, t),
+            send("WheelTorqueEstimate", torque(0, v, d, tq[0], tq[1]), t),
+            send("WheelTorqueEstimate", torque(1, v, d, tq[2], tq[3]), t),
+            send("TireForceEstimate", force(0, v, d, fx[0], fx[1]), t),
+            send("TireForceEstimate", force(1, v, d, fx[2], fx[3]), t),
         ]
         if self.confidence:  # before the speed frame, which closes a tick for a reader
-            frames.append(frame("EstimateConfidence", self._confidence(p), t))
+            frames.append(self._frame("EstimateConfidence", self._confidence(p), t))
         if self.adaptation:
-            frames.append(frame("EstimateAdaptation", self._adaptation(p, v), t))
-        frames.append(frame("VehicleSpeedEstimate", {
-            "SpeedValid": v, "SpeedDegraded": d, "ObserverReset": int(p.reset),
-            "VehicleSpeed": p.speed,
-        }, t))
+            frames.append(self._frame("EstimateAdaptation", self._adaptation(p, v), t))
+        frames.append(send("VehicleSpeedEstimate", speed(v, d, int(p.reset), p.speed), t))
         return frames
+
+    def _estimate_plans(self) -> tuple[Callable[..., bytearray], ...]:
+        """Packers of the torque and force frames (axle, valid, degraded, left, right: one
+        packer for both axles, whose wheel signals share their bits) and of the speed frame
+        (valid, degraded, reset, speed)."""
+        out = []
+        for mname, q in (("WheelTorqueEstimate", "Torque"), ("TireForceEstimate", "Force")):
+            (left, right), (left2, right2) = _AXLE_NAMES[q]
+            fields = self._codecs[mname].fields
+            if any(dataclasses.replace(fields[a], name="") != dataclasses.replace(
+                    fields[b], name="") for a, b in ((left, left2), (right, right2))):
+                # the two axles' signals lie apart: one packer per axle
+                front = self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded", left, right))
+                rear = self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded", left2, right2))
+
+                def pack(axle: int, v: int, d: int, a: float, b: float,
+                         front: Callable[..., bytearray] = front,
+                         rear: Callable[..., bytearray] = rear) -> bytearray:
+                    return (rear if axle else front)(axle, v, d, a, b)
+
+                out.append(pack)
+            else:
+                out.append(self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded",
+                                              left, right)))
+        out.append(self._plan("VehicleSpeedEstimate", ("SpeedValid", "SpeedDegraded",
+                                                       "ObserverReset", "VehicleSpeed")))
+        return tuple(out)
 
     def _confidence(self, p: Published) -> dict[str, Any]:
         """EstimateConfidence's values: an uncertainty that does not fit (or is not finite)

@@ -432,17 +432,23 @@ def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bo
                     yield item
                 continue
             ts, channel, cid, data, rx = m.groups()
-            ext = len(cid) > 3
-            can_id = int(cid, 16)
+            can_id = kept.get(cid, -1)
+            if can_id == -1:
+                can_id = int(cid, 16)
+                if (can_id, len(cid) > 3) not in keep:
+                    can_id = None
+                if len(kept) < 4096:
+                    kept[cid] = can_id
             n += 1
-            if (can_id, ext) not in keep:
+            if can_id is None:
                 yield float(ts)
                 continue
             ch = channels.get(channel)
             if ch is None:
                 ch = channels[channel] = int(channel) if channel.isdigit() else channel
             payload = bytearray.fromhex(data)
-            yield can.Message(timestamp=float(ts), arbitration_id=can_id, is_extended_id=ext,
+            yield can.Message(timestamp=float(ts), arbitration_id=can_id,
+                              is_extended_id=len(cid) > 3,
                               is_rx=rx is None or rx in "rR", dlc=len(payload), data=payload,
                               channel=ch)
     finally:

@@ -141,8 +141,10 @@ def run_replay(
             core.on_frame(msg, ts)
 
     due = -math.inf  #: [s] the next tick while the grid runs (-inf before: no shortcut)
+    #: foreign frames taken by the shortcut below, not yet in the counts (added when a frame
+    #: that is not goes on, and at the end: nothing reads the counts in between)
+    skipped = 0
     for item in messages:
-        res.frames_in += 1
         if progress is not None:
             progress.update(1)
         msg: can.Message | None
@@ -150,7 +152,7 @@ def run_replay(
             # a foreign frame between two ticks on a consistent clock, nothing pending: all
             # that take() would do is count it and move the clock on
             if ahead is None and last_t - BACKWARD <= item < due and item <= last_t + jump:
-                stats.unknown_ids += 1
+                skipped += 1
                 if item > last_t:
                     last_t = item
                 continue
@@ -158,6 +160,9 @@ def run_replay(
         else:
             msg = cast(can.Message, item)
             ts = float(msg.timestamp)
+        res.frames_in += skipped + 1
+        stats.unknown_ids += skipped
+        skipped = 0
         if not math.isfinite(ts):
             count(msg, ts)  # dropped and counted by its reason
             continue
@@ -172,6 +177,8 @@ def run_replay(
         else:
             take(msg, ts)
         due = grid.due if grid.origin is not None else -math.inf
+    res.frames_in += skipped
+    stats.unknown_ids += skipped
     if ahead is not None:  # a jump at the very end that nothing confirmed
         stats.time_future += 1
     if grid.origin is not None:
