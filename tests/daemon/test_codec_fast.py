@@ -245,3 +245,50 @@ def test_input_decode_matches_the_cantools_reference(specs, payload):
             continue
         got = spec.decode(data)
         assert all(_same(a, b) for a, b in zip(got, expected, strict=True)), (spec.name, got)
+
+
+def _by_name(enc, p):
+    """The estimate frames as the encoder builds them by name (its general path, the one the
+    status pages take): the reference of the positional packers."""
+    from torque_observer.codec import _AXLE_NAMES
+
+    v, d = int(p.valid), int(p.degraded and p.valid)
+    out = []
+    for mname, q, values in (("WheelTorqueEstimate", "Torque", p.torque),
+                             ("TireForceEstimate", "Force", p.force)):
+        for axle, (a, b) in enumerate(_AXLE_NAMES[q]):
+            out.append(enc._frame(mname, {f"{q}Axle": axle, f"{q}Valid": v, f"{q}Degraded": d,
+                                          a: values[2 * axle], b: values[2 * axle + 1]}, p.t))
+    if enc.confidence:
+        out.append(enc._frame("EstimateConfidence", enc._confidence(p), p.t))
+    if enc.adaptation:
+        out.append(enc._frame("EstimateAdaptation", enc._adaptation(p, v), p.t))
+    out.append(enc._frame("VehicleSpeedEstimate", {"SpeedValid": v, "SpeedDegraded": d,
+                                                    "ObserverReset": int(p.reset),
+                                                    "VehicleSpeed": p.speed}, p.t))
+    return out
+
+
+finite = st.floats(-1e5, 1e5, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(finite, finite, finite, finite), st.tuples(finite, finite, finite, finite),
+       st.floats(-100, 100, allow_nan=False), st.booleans(), st.booleans(), st.booleans(),
+       st.integers(1, 40))
+def test_estimate_frames_are_the_frames_built_by_name(tq, fx, speed, valid, degraded, reset, n):
+    """The positional packers of a tick's estimate frames give the bytes (counters and CRCs
+    included, over ``n`` ticks) and the frame fields of the encoder's by-name path."""
+    from torque_observer.codec import OutputEncoder, TxFrame
+
+    db = cantools.database.load_file(str(PROJECT_DBC))
+    fast, ref = OutputEncoder(db), OutputEncoder(db)
+    for k in range(n):
+        p = fast.clamp_estimate(0.01 * k, valid, degraded, reset and k == 0, speed, tq, fx)
+        a, b = fast.estimate_frames(p), _by_name(ref, p)
+        assert [type(f) for f in a] == [TxFrame] * len(b)
+        assert [(f.timestamp, f.arbitration_id, f.is_extended_id, f.dlc, bytes(f.data), f.is_rx,
+                 f.is_fd, f.is_remote_frame, f.is_error_frame, f.channel) for f in a] == [
+            (f.timestamp, f.arbitration_id, f.is_extended_id, f.dlc, bytes(f.data), f.is_rx,
+             f.is_fd, f.is_remote_frame, f.is_error_frame, f.channel) for f in b]
+        assert all(f.equals(g) for f, g in zip(a, b, strict=True))
