@@ -402,6 +402,30 @@ _CANDUMP_DATA = re.compile(r"\(([0-9]+\.[0-9]+)\) ([!-~]+) ([0-9A-Fa-f]{3}|[01][
                            r"((?:[0-9A-Fa-f]{2})*)(?: ([RTrt]))?\n?", re.ASCII).fullmatch
 
 
+class _RxFrame(can.Message):
+    """A :class:`can.Message` of a classical data frame read from candump text, with the slots
+    set directly: the same fields as ``can.Message(timestamp=t, arbitration_id=can_id,
+    is_extended_id=extended, is_rx=is_rx, dlc=len(data), data=data, channel=channel)``, at
+    half the constructor's cost."""
+
+    __slots__ = ()
+
+    def __init__(self, t: float, can_id: int, extended: bool, data: bytearray, is_rx: bool,
+                 channel: int | str) -> None:
+        self.timestamp = t
+        self.arbitration_id = can_id
+        self.is_extended_id = extended
+        self.is_remote_frame = False
+        self.is_error_frame = False
+        self.channel = channel
+        self.is_fd = False
+        self.is_rx = is_rx
+        self.bitrate_switch = False
+        self.error_state_indicator = False
+        self.data = data
+        self.dlc = len(data)
+
+
 def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bool]],
                      count: list[int]) -> Iterator[can.Message | Foreign]:
     """candump ``-L`` text, foreign frames as their timestamps (:func:`read_frames`); adds the
@@ -446,11 +470,8 @@ def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bo
             ch = channels.get(channel)
             if ch is None:
                 ch = channels[channel] = int(channel) if channel.isdigit() else channel
-            payload = bytearray.fromhex(data)
-            yield can.Message(timestamp=float(ts), arbitration_id=can_id,
-                              is_extended_id=len(cid) > 3,
-                              is_rx=rx is None or rx in "rR", dlc=len(payload), data=payload,
-                              channel=ch)
+            yield _RxFrame(float(ts), can_id, len(cid) > 3, bytearray.fromhex(data),
+                           rx is None or rx in "rR", ch)
     finally:
         count[0] += n
 

@@ -42,7 +42,7 @@ from .e2e import counter_of
 from .errors import BusError
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
 from .observer import Estimate, Observer
-from .plausibility import INPUTS, Plausibility, Reject, estimate_beyond, frame_mismatch
+from .plausibility import INPUTS, Plausibility, Reject, estimate_beyond
 from .sdnotify import Notifier
 
 log = logging.getLogger(__name__)
@@ -138,6 +138,10 @@ class Core:
         accel = mapping.acceleration
         self.acceleration = InputState(accel) if accel is not None else None
         self._by_id = {k: self._state_for(spec.name) for k, spec in mapping.by_id.items()}
+        #: per input state: the DBC's (FD, length) a frame must have (what
+        #: :func:`~torque_observer.plausibility.frame_mismatch` compares), looked up once
+        self._kind = {id(st): (bool(st.spec.message.is_fd), int(st.spec.message.length))
+                      for st in self._by_id.values()}
         self.clock = SampleClock()
         states = self.states()
         #: per input: the latest frame time [s] (a frame more than BACKWARD before it is refused)
@@ -217,7 +221,8 @@ class Core:
             return
         self.bus_up = True
         spec = state.spec
-        if frame_mismatch(msg.is_fd, msg.dlc, spec):
+        fd, length = self._kind[id(state)]
+        if bool(msg.is_fd) != fd or int(msg.dlc) != length:  # frame_mismatch, inlined
             s.dlc_errors += 1
             self.plausibility.reject(spec.name, Reject.FRAME_KIND)
             self._rejected(Reject.FRAME_KIND, arrival, "%s: FD %s, %d bytes; the DBC: FD %s, %d",
