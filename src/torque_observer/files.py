@@ -304,11 +304,12 @@ def read_frames(path: str | Path, keep: Collection[tuple[int, bool]],
 
     Replay needs nothing else of a foreign frame (it counts it and lets its time drive the tick
     grid), and a car's full bus is mostly foreign frames: for candump ``-L`` text (``.log``,
-    ``-``) and python-can's ``.csv`` the ID is read from the line before a :class:`can.Message`
-    is built, and the data of a foreign frame only checked as python-can would check it, so
-    that a line python-can refuses is refused the same way. Error frames always come as
-    messages. Other formats are read by python-can's readers and then filtered. The errors,
-    the skipped lines and the frame count in them are those of :func:`read_log`.
+    ``-``), ``.asc``, ``.trc`` and python-can's ``.csv`` the ID is read from the line before a
+    :class:`can.Message` is built (``.asc`` and ``.trc``: the lines are sieved before python-can's
+    reader sees them, :class:`_Sieve`), and only lines python-can parses without fail are taken
+    that way, so that a line python-can refuses is refused the same way. Error frames always
+    come as messages. ``.blf`` and ``.mf4`` are read by python-can's readers and then filtered.
+    The errors, the skipped lines and the frame count in them are those of :func:`read_log`.
     """
     return _read(path, stats, frozenset(keep))
 
