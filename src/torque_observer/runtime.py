@@ -487,16 +487,17 @@ class Core:
         else:
             # the speed of the latest sample, carried to this tick by the model's acceleration
             speed = est.speed_at(now, 2.0 * self.period)
+            # read once: a compiled Estimate builds its tuple fields anew at every read
+            torque, force = est.torque, est.force
             # a degraded estimate (low speed, standstill) is flagged "not to be trusted" and
             # may be beyond (tyre forces of 10 kN at 0.2 m/s); a trusted one never may be
             if valid and not est.degraded and self.plausibility.physical and estimate_beyond(
-                    self.plausibility.limits, speed, est.torque, est.force):
+                    self.plausibility.limits, speed, torque, force):
                 valid = False
                 self.stats.estimates_beyond += 1
                 self.limited.warning("beyond", now, "estimate beyond the car's physics, "
-                                     "invalid: %.2f m/s, %s N m, %s N", speed, est.torque,
-                                     est.force)
-            raw = (now, valid, est.degraded, self._reset_pending, speed, est.torque, est.force,
+                                     "invalid: %.2f m/s, %s N m, %s N", speed, torque, force)
+            raw = (now, valid, est.degraded, self._reset_pending, speed, torque, force,
                    est.sigma, est.scale, est.grade, est.mismatch, est.aided, est.radius)
         self._reset_pending = False
         frames: list[can.Message] = []
