@@ -19,7 +19,6 @@ from torque_observer.plausibility import (
     Qualifier,
     RawCheck,
     Reject,
-    frame_mismatch,
     invalid_raw,
 )
 from torque_observer.sim import load_scenario
@@ -49,7 +48,7 @@ def test_the_injectors_traffic_is_never_rejected(scenario):
         spec = MAPPING.by_id.get((msg.arbitration_id, False))
         if spec is None or spec.name == "brake":
             continue
-        assert not frame_mismatch(msg.is_fd, msg.dlc, spec)
+        assert (msg.is_fd, msg.dlc) == (spec.message.is_fd, spec.message.length)
         values = spec.decode(msg.data)
         if spec.name == "wheel_speeds":
             v = float(np.interp(msg.timestamp, truth_t, truth_v))
@@ -108,13 +107,6 @@ def test_raw_values():
     table = RawCheck.from_choices(8, {0: "Off", 254: "Error", 255: "SNA", 3: "Init"}, extra=[7])
     assert table.invalid == frozenset({254, 255, 3, 7})
     assert not invalid_raw(0, table) and invalid_raw(255, table)
-
-
-def test_frame_kind():
-    spec = MAPPING.speeds
-    assert not frame_mismatch(False, 8, spec)
-    assert frame_mismatch(True, 8, spec)  # an FD frame on a classic input
-    assert frame_mismatch(False, 6, spec)
 
 
 def test_frozen_sender_only_while_moving():

@@ -35,7 +35,8 @@ The bounds (:class:`PlausibilityLimits`, SI units) follow from the car, not from
   or configured raw values (:func:`invalid_raw`, called with the raw integer).
 * **Frozen sender.** An identical payload more than ``frozen_cycles`` times in a row while the
   wheels turn (:class:`FrozenDetector`; locked wheels read 0 for seconds, rightly).
-* **Frame kind.** A frame whose FD flag or length does not match the DBC (:func:`frame_mismatch`).
+* **Frame kind.** A frame whose FD flag or length does not match the DBC (checked in
+  ``runtime.Core.on_frame`` against the DBC's values, looked up once per input).
 * **The estimate.** Beyond the same physics (:func:`estimate_beyond`): a torque above
   ``T_max + R mu_max Fz_max``, a force above ``mu_max Fz_max``, a speed above the ceiling.
 """
@@ -48,12 +49,8 @@ import re
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from .model import G  # the standard gravity, for kg and g
-
-if TYPE_CHECKING:
-    from .codec import InputSpec
 
 #: [m/s^2] the largest plausible longitudinal acceleration of a car: > 2 g, beyond any braking
 #: or launch on a road; a larger accelerometer reading is a fault, not a manoeuvre
@@ -247,12 +244,6 @@ def invalid_raw(raw: int, check: RawCheck) -> bool:
     mask = (1 << check.length) - 1
     raw &= mask
     return (check.all_ones and raw == mask) or raw in check.invalid
-
-
-def frame_mismatch(is_fd: bool, dlc: int, spec: InputSpec) -> bool:
-    """Does a frame's FD flag or data length [bytes] differ from the DBC message's?"""
-    msg = spec.message
-    return bool(is_fd) != bool(msg.is_fd) or int(dlc) != int(msg.length)
 
 
 class FrozenDetector:

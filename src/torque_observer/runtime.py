@@ -138,8 +138,8 @@ class Core:
         accel = mapping.acceleration
         self.acceleration = InputState(accel) if accel is not None else None
         self._by_id = {k: self._state_for(spec.name) for k, spec in mapping.by_id.items()}
-        #: per input state: the DBC's (FD, length) a frame must have (what
-        #: :func:`~torque_observer.plausibility.frame_mismatch` compares), looked up once
+        #: per input state: the DBC's (FD flag, length [bytes]) a frame must have, looked up
+        #: once (the frame-kind check of :mod:`~torque_observer.plausibility`)
         self._kind = {id(st): (bool(st.spec.message.is_fd), int(st.spec.message.length))
                       for st in self._by_id.values()}
         self.clock = SampleClock()
@@ -222,7 +222,7 @@ class Core:
         self.bus_up = True
         spec = state.spec
         fd, length = self._kind[id(state)]
-        if bool(msg.is_fd) != fd or int(msg.dlc) != length:  # frame_mismatch, inlined
+        if bool(msg.is_fd) != fd or int(msg.dlc) != length:
             s.dlc_errors += 1
             self.plausibility.reject(spec.name, Reject.FRAME_KIND)
             self._rejected(Reject.FRAME_KIND, arrival, "%s: FD %s, %d bytes; the DBC: FD %s, %d",
