@@ -8,12 +8,24 @@ STAMP := $(VENV)/.installed
 
 # setup.py compiles the observer package and model.py (torque_observer/compiled.py) with mypyc
 # into the source tree (an editable install), so an edit of them rebuilds too;
-# TORQUE_OBSERVER_PURE=1 make venv skips compiling
+# TORQUE_OBSERVER_PURE=1 make venv skips compiling. setup.py falls back to pure Python when the
+# build fails, with a warning that pip -q hides: where the machine can compile (EXPECT_COMPILED
+# below) a pure result is built once more, verbosely, so the reason shows
+COMPILED_OK = $(PY) -c "import importlib, sys; from torque_observer import compiled as c; \
+	sys.exit(not all(c.is_compiled(importlib.import_module(m)) for m in c.GROUP))"
 $(STAMP): pyproject.toml setup.py src/torque_observer/compiled.py src/torque_observer/model.py \
 		$(wildcard src/torque_observer/observer/*.py)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[test]'
+	@if [ "$(EXPECT_COMPILED)" = 1 ] && ! $(COMPILED_OK); then \
+		echo "make venv: the observer was installed as pure Python where it should compile;" \
+			"building it again, its output in out/venv-build.log"; \
+		mkdir -p out; \
+		$(VENV)/bin/pip install -v --no-deps -e . > out/venv-build.log 2>&1; \
+		grep "torque-observer:" out/venv-build.log || true; \
+		$(COMPILED_OK) || echo "make venv: still pure Python (see out/venv-build.log)"; \
+	fi
 	touch $@
 
 venv: $(STAMP)

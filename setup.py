@@ -48,6 +48,18 @@ class OptionalBuildExt(build_ext):
                 if os.path.exists(path):
                     os.remove(path)
             self.extensions = []  # nothing to copy into the source tree or the wheel
+            _remove_stale_extensions()
+
+
+def _remove_stale_extensions() -> None:
+    """Delete an earlier build's extensions from the source tree (an editable install puts
+    them there): left beside the ``.py`` sources they would be imported in their place, an
+    older observer than the source, after a build that fell back to pure Python."""
+    src = os.path.join(_HERE, "src")
+    for module in [*_GROUP, "torque_observer__mypyc"]:
+        stem = os.path.join(src, *module.split("."))
+        for path in glob.glob(stem + ".*.so") + glob.glob(stem + ".*.pyd"):
+            os.remove(path)
 
 
 #: Data files a wheel carries in torque_observer/_data (torque_observer.resources finds them), so
