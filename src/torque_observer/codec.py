@@ -33,6 +33,7 @@ from . import e2e
 from .canconfig import ALL_ONES, PROJECT_DBC, WHEELS, InputConfig
 from .config import Config
 from .errors import ConfigError, DbcError, Drop, FrameError, KeyPath
+from .files import DataFrame
 from .plausibility import MAX_ACCELERATION, G, RawCheck, Reject, invalid_raw
 
 SPEED_FACTORS = {"rad/s": 1.0, "rpm": 2.0 * math.pi / 60.0}
@@ -853,29 +854,6 @@ _AXLE_NAMES = {q: ((f"{q}_{WHEELS[0]}", f"{q}_{WHEELS[1]}"),
                    (f"{q}_{WHEELS[2]}", f"{q}_{WHEELS[3]}")) for q in ("Torque", "Force")}
 
 
-class TxFrame(can.Message):
-    """A :class:`can.Message` of a data frame built with its fields only: what the encoder sends
-    every tick. python-can's constructor takes every field by keyword and converts the data; this
-    one sets the slots directly (the same values as ``can.Message(timestamp=t,
-    arbitration_id=frame_id, is_extended_id=extended, dlc=len(data), data=data)``)."""
-
-    __slots__ = ()
-
-    def __init__(self, t: float, frame_id: int, extended: bool, data: bytearray) -> None:
-        self.timestamp = t
-        self.arbitration_id = frame_id
-        self.is_extended_id = extended
-        self.is_remote_frame = False
-        self.is_error_frame = False
-        self.channel = None
-        self.is_fd = False
-        self.is_rx = True
-        self.bitrate_switch = False
-        self.error_state_indicator = False
-        self.data = data
-        self.dlc = len(data)
-
-
 class OutputEncoder:
     """Builds the E2E-protected estimate and status frames; holds the alive counters."""
 
@@ -978,7 +956,7 @@ class OutputEncoder:
         self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
         data[1] = (data[1] & 0xF0) | counter
         _p02_protect(data, self.ids[mname], length=len(data), increment_counter=False)
-        return TxFrame(t, frame_id, extended, data)
+        return DataFrame(t, frame_id, extended, data)
 
     def _plan(self, mname: str, names: Sequence[str]) -> Callable[..., bytearray]:
         """The packer of message ``mname``'s signals ``names`` (positional: a tick's frames

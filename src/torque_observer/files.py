@@ -403,16 +403,16 @@ _CANDUMP_DATA = re.compile(r"\(([0-9]+\.[0-9]+)\) ([!-~]+) ([0-9A-Fa-f]{3}|[01][
                            r"((?:[0-9A-Fa-f]{2})*)(?: ([RTrt]))?\n?", re.ASCII).fullmatch
 
 
-class _RxFrame(can.Message):
-    """A :class:`can.Message` of a classical data frame read from candump text, with the slots
-    set directly: the same fields as ``can.Message(timestamp=t, arbitration_id=can_id,
-    is_extended_id=extended, is_rx=is_rx, dlc=len(data), data=data, channel=channel)``, at
-    half the constructor's cost."""
+class DataFrame(can.Message):
+    """A :class:`can.Message` of a classical data frame with the slots set directly: the same
+    fields as ``can.Message(timestamp=t, arbitration_id=can_id, is_extended_id=extended,
+    is_rx=is_rx, dlc=len(data), data=data, channel=channel)``, at half the constructor's cost.
+    Built for every kept candump line here and every estimate frame the codec sends."""
 
     __slots__ = ()
 
-    def __init__(self, t: float, can_id: int, extended: bool, data: bytearray, is_rx: bool,
-                 channel: int | str) -> None:
+    def __init__(self, t: float, can_id: int, extended: bool, data: bytearray,
+                 is_rx: bool = True, channel: int | str | None = None) -> None:
         self.timestamp = t
         self.arbitration_id = can_id
         self.is_extended_id = extended
@@ -471,8 +471,8 @@ def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bo
             ch = channels.get(channel)
             if ch is None:
                 ch = channels[channel] = int(channel) if channel.isdigit() else channel
-            yield _RxFrame(float(ts), can_id, len(cid) > 3, bytearray.fromhex(data),
-                           rx is None or rx in "rR", ch)
+            yield DataFrame(float(ts), can_id, len(cid) > 3, bytearray.fromhex(data),
+                            rx is None or rx in "rR", ch)
     finally:
         count[0] += n
 

@@ -279,14 +279,15 @@ finite = st.floats(-1e5, 1e5, allow_nan=False)
 def test_estimate_frames_are_the_frames_built_by_name(tq, fx, speed, valid, degraded, reset, n):
     """The positional packers of a tick's estimate frames give the bytes (counters and CRCs
     included, over ``n`` ticks) and the frame fields of the encoder's by-name path."""
-    from torque_observer.codec import OutputEncoder, TxFrame
+    from torque_observer.codec import OutputEncoder
+    from torque_observer.files import DataFrame
 
     db = cantools.database.load_file(str(PROJECT_DBC))
     fast, ref = OutputEncoder(db), OutputEncoder(db)
     for k in range(n):
         p = fast.clamp_estimate(0.01 * k, valid, degraded, reset and k == 0, speed, tq, fx)
         a, b = fast.estimate_frames(p), _by_name(ref, p)
-        assert [type(f) for f in a] == [TxFrame] * len(b)
+        assert [type(f) for f in a] == [DataFrame] * len(b)
         assert [(f.timestamp, f.arbitration_id, f.is_extended_id, f.dlc, bytes(f.data), f.is_rx,
                  f.is_fd, f.is_remote_frame, f.is_error_frame, f.channel) for f in a] == [
             (f.timestamp, f.arbitration_id, f.is_extended_id, f.dlc, bytes(f.data), f.is_rx,
