@@ -65,6 +65,20 @@ def test_nominal_braking_is_no_worse_with_the_accelerometer():
         assert a <= b + 0.05
 
 
+def test_nominal_braking_misses_its_target_by_the_tone_wheel_alone():
+    """Issue 12's nominal target (<= 0.5 % of peak every wheel, speed <= 0.03 m/s) with the
+    accelerometer: the calibrated law and the aiding meet it when the wheel speeds are exact
+    (the DBC's 0.03 rad/s steps only); the 48-tooth wheel's pitch error, edge timing and lag
+    are what put the front at ~0.8 % and the speed at 0.06 m/s (docs/design.md s.6)."""
+    tree = merge(read_yaml(CAR), read_yaml(OVERLAYS / "accelerometer.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    ideal = compute_metrics(run_scenario(
+        "nominal-braking", cfg, overrides={"sensors": {"wheel_speed": {"enabled": False}}}))
+    _, real = run("nominal-braking", "accelerometer")
+    assert max(pct(ideal)) <= 0.5 and ideal.speed_max <= 0.03, (pct(ideal), ideal.speed_max)
+    assert max(pct(real)[:2]) > 0.5 + 0.3 and real.speed_max > 0.03 + 0.02
+
+
 def test_worn_front_tyres_are_learnt_in_traction_and_kept_for_the_stop():
     """Worn front tyres (70 % friction, truth only): the driven axle's scale is learnt from the
     speed loop's bias while the rear rolls free, and carries the stop that follows."""
