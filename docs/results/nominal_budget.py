@@ -103,13 +103,13 @@ def main(argv: list[str] | None = None) -> None:
         if first is None:
             first = (r, rows, peak, est, sc)
     r, rows, peak, est, sc = first
-    report_phases(r, rows, peak, est, sc, cfg)
+    report_phases(r, rows, peak, est, sc)
     report_law(r, m)
     report_true_speed(r, rows, m)
-    report_kinematics(r, rows, m, cfg)
+    report_kinematics(r, rows, m)
 
 
-def report_phases(r, rows, peak, est, sc, cfg) -> None:
+def report_phases(r, rows, peak, est, sc) -> None:
     """Per phase: its share of the MAE, the bias, the speed errors and the readings' lag."""
     tt = r.truth["time"]
     ts = rows[:, 0]
@@ -156,7 +156,7 @@ def report_law(r, m) -> None:
         fz = r.truth[f"load_{w}"]
         rr = np.array([rolling_radius(m.r0, f, m.kz, m.rr_factor) for f in fz])
         g = (r.truth[f"omega_{w}"] * rr - vx) / np.maximum(vx, m.v_floor)
-        law[:, i] = [friction(x, m.c1[i], m.c2[i], m.c3[i]) * f for x, f in zip(g, fz)]
+        law[:, i] = [friction(x, m.c1[i], m.c2[i], m.c3[i]) * f for x, f in zip(g, fz, strict=True)]
         slip[:, i] = g
     true = np.column_stack([r.truth[f"force_{w}"] for w in ev.WHEELS])
     print("\nThe calibrated law at the true speed and wheel speeds, against the truth's forces:\n")
@@ -190,7 +190,8 @@ def report_true_speed(r, rows, m) -> None:
             rr = np.array([rolling_radius(m.r0, f, m.kz, m.rr_factor) for f in fz])
             rl = np.array([loaded_radius(m.r0, f, m.kz) for f in fz])
             g = (rows[:, 4 + i] * rr - v) / np.maximum(v, m.v_floor)
-            fx = np.array([friction(x, m.c1[i], m.c2[i], m.c3[i]) * f for x, f in zip(g, fz)])
+            fx = np.array([friction(x, m.c1[i], m.c2[i], m.c3[i]) * f
+                           for x, f in zip(g, fz, strict=True)])
             err[:, i] = rl * (fx - np.interp(ts, tt, r.truth[f"force_{w}"]))
         cells = []
         for _, a, b in PHASES[2:]:
@@ -199,7 +200,7 @@ def report_true_speed(r, rows, m) -> None:
         print(f"| {label} | " + " | ".join(cells) + " |")
 
 
-def report_kinematics(r, rows, m, cfg) -> None:
+def report_kinematics(r, rows, m) -> None:
     """The speed from the accelerometer alone since the last free-rolling reference (1.0 s)."""
     tt = r.truth["time"]
     sf, dv = r.truth["specific_force"], r.truth["dvx_dt"]

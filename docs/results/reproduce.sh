@@ -69,6 +69,10 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/friction.yaml -o $R/aiding/friction --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/no-lock.yaml -o $R/aiding/both --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml -o $R/aiding/lock --no-plots
+#     nominal braking's error budget with the accelerometer, and the pitch gradient the stop shows
+{ printf '# Nominal braking with the accelerometer: the error budget (2026-12-17)\n\n```sh\npython docs/results/nominal_budget.py --overlay docs/results/config/calibrated.yaml --overlay docs/results/config/tuning.yaml --overlay docs/results/config/accelerometer.yaml\n```\n\n'
+  python $R/nominal_budget.py --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml; } > $R/profiles/nominal-braking-budget.md
+torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/no-lock.yaml --overlay $R/config/pitch-gradient-2.5.yaml -o build/aiding-pitch-2.5 --no-plots
 #     and the driven axle's radius scale (docs/results.md, "The driven axle's rolling radius")
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/radius.yaml -o $R/aiding/radius --no-plots
 python tools/radius_adaptation.py --overlay $R/config/radius.yaml
