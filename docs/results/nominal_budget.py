@@ -173,26 +173,37 @@ def report_law(r, m) -> None:
               f"{ratio[0]:.4f} | {ratio[1]:.4f} | {ratio[2]:.4f} | {true[k].sum(1).mean():.0f} |")
 
 
+def law_at(r, rows, m, v):
+    """The law's forces [N] at the measured wheel speeds and the speed ``v`` (at the observer's
+    samples), the truth's forces there, and the loaded radii [m]."""
+    tt = r.truth["time"]
+    ts = rows[:, 0]
+    law = np.zeros((len(ts), 4))
+    true = np.zeros((len(ts), 4))
+    rl = np.zeros((len(ts), 4))
+    for i, w in enumerate(ev.WHEELS):
+        fz = np.interp(ts, tt, r.truth[f"load_{w}"])
+        rr = np.array([rolling_radius(m.r0, f, m.kz, m.rr_factor) for f in fz])
+        rl[:, i] = [loaded_radius(m.r0, f, m.kz) for f in fz]
+        g = (rows[:, 4 + i] * rr - v) / np.maximum(v, m.v_floor)
+        law[:, i] = [friction(x, m.c1[i], m.c2[i], m.c3[i]) * f
+                     for x, f in zip(g, fz, strict=True)]
+        true[:, i] = np.interp(ts, tt, r.truth[f"force_{w}"])
+    return law, true, rl
+
+
 def report_true_speed(r, rows, m) -> None:
     """The law's torque term ``Rl Fx`` at the measured wheel speeds, at the true speed and at the
     chassis row's, against the truth's ``Rl Fx``: what forcing the speed to the truth does."""
-    tt = r.truth["time"]
     ts = rows[:, 0]
-    vx = np.interp(ts, tt, r.truth["vx"])
+    vx = np.interp(ts, r.truth["time"], r.truth["vx"])
     print("\nThe law's term Rl Fx at the measured wheel speeds against the truth's, mean [N m] "
           "(FL FR RL RR):\n")
     print("| speed used | " + " | ".join(name for name, _, _ in PHASES[2:]) + " |")
     print("|---|" + "---|" * len(PHASES[2:]))
     for label, v in (("the true speed", vx), ("the chassis row's", rows[:, 1])):
-        err = np.zeros((len(ts), 4))
-        for i, w in enumerate(ev.WHEELS):
-            fz = np.interp(ts, tt, r.truth[f"load_{w}"])
-            rr = np.array([rolling_radius(m.r0, f, m.kz, m.rr_factor) for f in fz])
-            rl = np.array([loaded_radius(m.r0, f, m.kz) for f in fz])
-            g = (rows[:, 4 + i] * rr - v) / np.maximum(v, m.v_floor)
-            fx = np.array([friction(x, m.c1[i], m.c2[i], m.c3[i]) * f
-                           for x, f in zip(g, fz, strict=True)])
-            err[:, i] = rl * (fx - np.interp(ts, tt, r.truth[f"force_{w}"]))
+        law, true, rl = law_at(r, rows, m, v)
+        err = rl * (law - true)
         cells = []
         for _, a, b in PHASES[2:]:
             k = (ts >= a) & (ts < b) & (vx > 4.0)
@@ -223,14 +234,22 @@ def report_kinematics(r, rows, m) -> None:
           " m/s^2\n")
     print("The speed from the accelerometer alone from the truth's speed at 1.0 s, less the "
           "truth [m/s] (the car stands from ~5.7 s):\n")
-    print("| 1 + pitch gain | " + " | ".join(f"{t:.1f} s" for t in TIMES) + " |")
-    print("|---|" + "---|" * len(TIMES))
+    print("| 1 + pitch gain | " + " | ".join(f"{t:.1f} s" for t in TIMES)
+          + " | the law's total at that speed / the truth's, sustained braking |")
+    print("|---|" + "---|" * (len(TIMES) + 1))
+    sus = (ts >= 1.6) & (ts < 3.5)
     for label, g in (("configured", 1.0 + m.pitch_gain), ("the truth's", gain)):
         acc = 0.5 * (ax[i0 + 1:] + ax[i0:-1]) / g - gam
-        v = vx[i0] + np.concatenate(([0.0], np.cumsum(acc * np.diff(ts[i0:]))))
-        err = v - vx[i0:]
-        cells = [f"{err[int(np.searchsorted(ts[i0:], t))]:+.3f}" for t in TIMES]
-        print(f"| {label} {g:.4f} | " + " | ".join(cells) + " |")
+        v = np.concatenate((vx[:i0], vx[i0] + np.concatenate(
+            ([0.0], np.cumsum(acc * np.diff(ts[i0:]))))))
+        err = v - vx
+        cells = [f"{err[int(np.searchsorted(ts, t))]:+.3f}" for t in TIMES]
+        law, true, _ = law_at(r, rows, m, v)
+        ratio = float(np.mean(law[sus].sum(1) / true[sus].sum(1)))
+        print(f"| {label} {g:.4f} | " + " | ".join(cells) + f" | {ratio:.3f} |")
+    law, true, _ = law_at(r, rows, m, vx)
+    print("| (the true speed) | " + " | ".join("0" for _ in TIMES)
+          + f" | {float(np.mean(law[sus].sum(1) / true[sus].sum(1))):.3f} |")
 
 
 if __name__ == "__main__":
