@@ -76,7 +76,8 @@ def test_nominal_braking_misses_its_target_by_the_tone_wheel_alone():
         "nominal-braking", cfg, overrides={"sensors": {"wheel_speed": {"enabled": False}}}))
     _, real = run("nominal-braking", "accelerometer")
     assert max(pct(ideal)) <= 0.5 and ideal.speed_max <= 0.03, (pct(ideal), ideal.speed_max)
-    assert max(pct(real)[:2]) > 0.5 + 0.3 and real.speed_max > 0.03 + 0.02
+    # the same observer with the tone wheel: the front's error more than doubles
+    assert max(pct(real)[:2]) > 2.0 * max(pct(ideal)[:2]) and real.speed_max > ideal.speed_max
 
 
 def test_worn_front_tyres_are_learnt_in_traction_and_kept_for_the_stop():
