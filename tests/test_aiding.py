@@ -96,6 +96,19 @@ def test_the_uncertainty_is_honest(scenario):
     assert m.sigma_ratio[0] <= 3.0, m.sigma_ratio
 
 
+def test_the_witness_holds_its_evidence_through_a_stop_on_worn_tyres():
+    """Worn front tyres, braking only: the brake split is an unknown input, so which axle is
+    off is not observable, but at the brake's onset the accelerometer shows the law's forces
+    missing the total. Held until the next reference, that evidence keeps sigma over the error
+    for the whole stop, while the integrated speed's drift would hide it after a second."""
+    _, m = run("worn-front-tires", "accelerometer")
+    assert max(pct(m)) > 8.0  # the law is badly off here
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert m.mismatch_pct > 50.0
+    _, right = run("nominal-braking", "accelerometer")
+    assert right.mismatch_pct < 5.0 and max(right.sigma_ratio) <= 3.0
+
+
 def _caps(scenario: str, *overlays: str):
     """The observer's friction ceiling at every sample of ``scenario`` (the replay's own
     samples fed to an observer of the same configuration), with the sample times, and the

@@ -48,6 +48,8 @@ STANDSTILL_NOISE: Final = 0.05
 FREE_LAG: Final = 0.05
 #: Time constant [s] of the law witness's share (:func:`_witness`).
 WITNESS_TIME: Final = 0.2
+#: Time constant [s] with which the witness's share rises between references, where it holds.
+WITNESS_HOLD: Final = 0.5
 #: The most g sin(grade) can be [m/s^2] (a 60 % grade).
 GAM_MAX: Final = 0.5 * G
 #: A lock proves a low friction peak when the measured total is below this share of the
@@ -161,8 +163,14 @@ def aided_step(
                 a11 * (a21 * pvv + pvg) + kv * kg * rv,
                 a21 * a21 * pvv + 2.0 * a21 * pvg + pgg + kg * kg * rv,
             )
-            share += h / (WITNESS_TIME + h) * (
-                _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap) - share)
+            # the evidence rises with the witness and holds until the next reference: the
+            # tyre that missed the total at the brake's onset, while the integrated speed was
+            # still good, is no better later in the stop, when the speed's drift hides it
+            w = _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap)
+            if t_ref == t:
+                share += h / (WITNESS_TIME + h) * (w - share)
+            elif w > share:
+                share += h / (WITNESS_HOLD + h) * (w - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap)
 

@@ -129,8 +129,9 @@ def confidence(
         if axle != driven_axle:
             s_law += moved
         var = ms[0] if axle == 0 else ms[1]
-        # the force the accelerometer says the law misses may sit on either axle: all of it
-        e_wit = m.r0 * witness * spread * 0.5
+        # the force the accelerometer says the law misses may sit on either axle (the brake
+        # split is unknown): all of it on this axle, half per wheel, is the 2-sigma case
+        e_wit = m.r0 * witness * spread * 0.25
         for i in range(2 * axle, 2 * axle + 2):
             rl = m.r0  # (the loaded radius is within a few % of it)
             fx: float = f4[i]
