@@ -1,19 +1,22 @@
-"""The accelerometer-aided speed and grade (project): a two-state Kalman filter.
+"""The accelerometer-aided speed, grade and offset (project): a three-state Kalman filter.
 
 Not in the seed. The car's longitudinal accelerometer reads the body's specific force along its
 x axis, which tilts with the body's pitch (docs/design.md s.6):
 
-    ax = (1 + pitch_gain) f + offset,   f = (sum_i Fx_i - F_aero(vx)) / M
-    dvx/dt = f - gam,                   gam = g sin(grade)  (uphill positive)
+    ax = (1 + pitch_gain) (f + off) + offset,   f = (sum_i Fx_i - F_aero(vx)) / M
+    dvx/dt = f - gam,                           gam = g sin(grade)  (uphill positive)
 
 ``pitch_gain`` is g times the body's nose-down pitch per unit specific force (from the pitch
-gradient in deg/g), ``offset`` the sensor's offset as calibrated (standing on the flat). The
-filter's state is ``(vx, gam)``; it predicts with the kinematics and takes three scalar
-measurements:
+gradient in deg/g), ``offset`` the sensor's offset as configured (calibrated standing on the
+flat, or 0), ``off`` what the true offset has beyond it (over ``1 + pitch_gain``), bounded by
+its uncertainty ``offset_sigma``. The filter's state is ``(vx, gam, off)``; it predicts with
+the kinematics (``gam`` and ``off`` random walks, the offset's far slower) and takes three
+scalar measurements:
 
 * **speed reference** ``vx = omega Rr`` of the free-rolling undriven wheels (brake off, as the
   drivetrain loop finds them: :func:`.drivetrain.reference`), and ``vx = 0`` at standstill
-  (every wheel and the speed near 0). With the kinematics this measures the grade;
+  (every wheel and the speed near 0). With the kinematics this measures the sum
+  ``gam + off``;
 * **force balance** ``0 = M f + F_aero(vx) - sum_i Fx_i(vx)`` with the law's forces (eqs. 3-6,
   friction scales included) at the filter's speed, above ``min_speed`` and while no wheel
   slides (the law is least known there): it holds the speed in sustained braking, where the
@@ -23,12 +26,18 @@ And one adaptation (:func:`_lock`): a wheel that slides while the measured total
 the law's proves a low friction peak; the ceiling it gives caps every wheel's law friction,
 here and in the chassis row.
 
-Observability: the grade is seen only through the kinematics against a speed reference, so it
-adapts only while one is there (free rolling, standstill) and holds otherwise; the offset
-cannot be told from the grade by these sensors (a 0.01 m/s error of the reference speed moves
-the force balance's offset by ~0.1 m/s^2), so it is a configured constant and its error
-appears as grade. The chassis row (:mod:`.chassis`) takes ``gam``; the estimate's speed is the
-filter's.
+Observability (docs/design.md s.7): the sum ``gam + off`` is seen only through the kinematics
+against a speed reference, so both adapt only while one is there (free rolling, standstill)
+and hold otherwise. The force balance cannot tell the offset (a 0.01 m/s error of the reference
+speed moves its offset by ~0.1 m/s^2) and is not let to. What splits the sum is time: the
+road is taken flat at the start, so the start's sum is offset (the grade's random walk grows
+from 0 over ``grade_settle``); a later change of the sum is grade, because the grade walks
+(``grade_rate``) ten times faster than the offset (``offset_rate``). The chassis row takes
+(:func:`grade_force`) the grade beyond ``grade_band`` (the sum's wander on a flat road) plus
+what the offset has beyond its bound ``offset_sigma`` (so a start on a steep grade is grade
+beyond the bound). A grade from the start within the bound, and an offset that drifts during
+the drive, are not told apart: only a calibrated offset (small ``offset_sigma``) gives those.
+The estimate's speed is the filter's.
 """
 
 from __future__ import annotations
@@ -65,11 +74,12 @@ class AidState:
 
     def __init__(
         self, vx: float, gam: float, p_vv: float, p_vg: float, p_gg: float, t_ref: float,
-        v_kin: float = 0.0, law_share: float = 0.0, cap: float = math.inf,
+        v_kin: float = 0.0, law_share: float = 0.0, cap: float = math.inf, off: float = 0.0,
+        p_vb: float = 0.0, p_gb: float = 0.0, p_bb: float = 0.0, t0: float = 0.0,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
-        self.gam = gam  #: g sin(grade) [m/s^2], uphill positive (with the offset's error)
-        self.p_vv = p_vv  #: covariance of (vx, gam): [m^2/s^2]
+        self.gam = gam  #: g sin(grade) [m/s^2], uphill positive: the chassis row takes it
+        self.p_vv = p_vv  #: covariance of (vx, gam, off): [m^2/s^2]
         self.p_vg = p_vg  #: [m^2/s^3]
         self.p_gg = p_gg  #: [m^2/s^4]
         self.t_ref = t_ref  #: time of the last speed reference [s]
@@ -82,12 +92,21 @@ class AidState:
         #: the friction ceiling a wheel lock proved [-] (inf: none): no wheel's law force
         #: exceeds ``cap Fz`` (:func:`_lock`)
         self.cap = cap
+        #: the accelerometer's offset less the configured one, times ``1 / (1 + pitch_gain)``
+        #: [m/s^2]; beyond ``+-offset_sigma`` the chassis row takes the excess as grade
+        self.off = off
+        self.p_vb = p_vb  #: [m^2/s^3]
+        self.p_gb = p_gb  #: [m^2/s^4]
+        self.p_bb = p_bb  #: [m^2/s^4]
+        self.t0 = t0  #: the filter's start [s]
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
-    """The filter at the first sample: the speed from the wheels, the grade unknown."""
-    return AidState(vx, 0.0, a.speed_prior * a.speed_prior, 0.0,
-                    a.grade_prior * a.grade_prior, t, vx, 0.0, math.inf)
+    """The filter at the first sample: the speed from the wheels; the road taken flat, the sum
+    of grade and offset unknown (``grade_prior``) and taken as offset, so that the start's sum
+    is offset within its bound ``offset_sigma`` and grade beyond (:func:`aided_step`)."""
+    return AidState(vx, 0.0, a.speed_prior * a.speed_prior, 0.0, 0.0, t, vx, 0.0, math.inf,
+                    0.0, 0.0, 0.0, a.grade_prior * a.grade_prior, t)
 
 
 def aided_step(
@@ -109,14 +128,22 @@ def aided_step(
     ``omega Rr`` [m/s], ``fz`` the loads [N], ``scale`` the law's friction scales (front, rear).
     """
     c = 1.0 / (1.0 + m.pitch_gain)
-    # predict: vx += h ((ax - offset) c - gam)
-    acc = (0.5 * (ax + ax_prev) - a.offset) * c - s.gam
+    # predict: vx += h ((ax - offset) c - gam - off); F = [[1, -h, -h], [0, 1, 0], [0, 0, 1]]
+    acc = (0.5 * (ax + ax_prev) - a.offset) * c - s.gam - s.off
     v = s.vx + h * acc
     v_kin = s.v_kin + h * acc
-    gam = s.gam
-    pvv = s.p_vv - 2.0 * h * s.p_vg + h * h * s.p_gg + math.pow(a.accel_noise * c * h, 2.0)
-    pvg = s.p_vg - h * s.p_gg
-    pgg = s.p_gg + a.grade_rate * a.grade_rate * h
+    gam, off = s.gam, s.off
+    psg, psb = s.p_vg + s.p_vb, s.p_gb + s.p_bb  # (the sum's column less its speed row)
+    pvv = (s.p_vv - 2.0 * h * psg + h * h * (s.p_gg + s.p_gb + psb)
+           + math.pow(a.accel_noise * c * h, 2.0))
+    pvg = s.p_vg - h * (s.p_gg + s.p_gb)
+    pvb = s.p_vb - h * psb
+    # the grade walks from the start's flat road once the start's sum has settled as offset
+    age = t - s.t0
+    ramp = age / a.grade_settle if age < a.grade_settle else 1.0
+    pgg = s.p_gg + a.grade_rate * a.grade_rate * h * ramp
+    pgb = s.p_gb
+    pbb = s.p_bb + a.offset_rate * a.offset_rate * h
     t_ref = s.t_ref
     y = math.nan  # a speed measurement, and its variance
     var = 0.0
@@ -126,20 +153,25 @@ def aided_step(
     elif _standing(wr, v):
         y, var = 0.25 * (wr[0] + wr[1] + wr[2] + wr[3]), STANDSTILL_NOISE * STANDSTILL_NOISE
     if y == y:
-        # H = (1, 0): the speed, and through the kinematics the grade
+        # H = (1, 0, 0): the speed, and through the kinematics the sum gam + off, split
+        # between the two by their covariances (the grade walks faster)
         sv = pvv + var
-        kv, kg = pvv / sv, pvg / sv
+        kv, kg, kb = pvv / sv, pvg / sv, pvb / sv
         innov = y - v
         v += kv * innov
         gam += kg * innov
-        pvv, pvg, pgg = (1.0 - kv) * pvv, (1.0 - kv) * pvg, pgg - kg * pvg
+        off += kb * innov
+        pgg, pgb, pbb = pgg - kg * pvg, pgb - kg * pvb, pbb - kb * pvb
+        pvv, pvg, pvb = (1.0 - kv) * pvv, (1.0 - kv) * pvg, (1.0 - kv) * pvb
         t_ref = t
         v_kin = v
     av = v if v >= 0.0 else -v
     share = s.law_share
     cap = s.cap
     if a.lock_time > 0.0 and av > a.min_speed:
-        cap = _lock(m, a, cap, h, ax, c, gam, v, wr, fz, scale)
+        band = a.offset_sigma  # (the offset's part of the sum: :func:`grade_force`)
+        o = -band if off < -band else band if off > band else off
+        cap = _lock(m, a, cap, h, ax, c, o, v, wr, fz, scale)
     if av > a.min_speed:
         total, dtotal, spread, top = _law(m, v, wr, fz, scale, cap)
         if top < a.max_slip:
@@ -150,25 +182,31 @@ def aided_step(
             sv = hv * hv * pvv + rv
             kv = pvv * hv / sv
             # without a reference now the balance says nothing of the grade (only the law
-            # would, through the speed): the grade holds
+            # would, through the speed): the grade and the offset hold
             kg = pvg * hv / sv if t_ref == t else 0.0
+            kb = pvb * hv / sv if t_ref == t else 0.0
             v -= kv * r
             gam -= kg * r
-            # Joseph form: exact for the held grade's gain too
-            a11, a21 = 1.0 - kv * hv, -kg * hv
-            pvv, pvg, pgg = (
+            off -= kb * r
+            # Joseph form: exact for the held gains too
+            a11, a21, a31 = 1.0 - kv * hv, -kg * hv, -kb * hv
+            pvv, pvg, pvb, pgg, pgb, pbb = (
                 a11 * a11 * pvv + kv * kv * rv,
                 a11 * (a21 * pvv + pvg) + kv * kg * rv,
+                a11 * (a31 * pvv + pvb) + kv * kb * rv,
                 a21 * a21 * pvv + 2.0 * a21 * pvg + pgg + kg * kg * rv,
+                a31 * (a21 * pvv + pvg) + a21 * pvb + pgb + kg * kb * rv,
+                a31 * a31 * pvv + 2.0 * a31 * pvb + pbb + kb * kb * rv,
             )
             share += h / (WITNESS_TIME + h) * (
-                _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap) - share)
+                _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg + 2.0 * pgb + pbb,
+                         cap) - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
-    return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap)
+    return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, off, pvb, pgb, pbb, s.t0)
 
 
 def _lock(
-    m: VehicleParams, a: AidParams, cap: float, h: float, ax: float, c: float, gam: float,
+    m: VehicleParams, a: AidParams, cap: float, h: float, ax: float, c: float, off: float,
     v: float, wr: Floats, fz: Floats, scale: Floats,
 ) -> float:
     """The friction ceiling [-] a wheel lock proves, with the accelerometer (project).
@@ -181,8 +219,9 @@ def _lock(
     its sliding friction, so with every wheel sliding the measured mean friction
     ``|F| / sum Fz`` is that peak (a little under it); with only some sliding it is less than
     the peak, so it sets a first ceiling or raises one, never lowers it (the spin-up after a
-    release would). ``F = M ((ax - offset) c - o) + F_aero``, ``o`` the part of the filter's ``gam``
-    the chassis row takes as offset (:func:`grade_force`): the offset's error would otherwise be
+    release would). ``F = M ((ax - offset) c - off) + F_aero``, ``off`` the part of the
+    filter's ``gam + off`` the chassis row does not take as grade (:func:`grade_force`): the
+    offset's error would otherwise be
     half of an icy road's force. The ceiling follows it with ``lock_time`` and holds otherwise;
     it is dropped (inf) when the measured mean friction passes :data:`LOCK_RELEASE` times the
     ceiling plus the accelerometer's noise and offset uncertainty in friction (grip is back).
@@ -191,7 +230,7 @@ def _lock(
     load = fz[0] + fz[1] + fz[2] + fz[3]
     if load <= 0.0:
         return cap
-    f = m.mass * ((ax - a.offset) * c - (gam - grade_force(a, gam))) + m.drag_k * v * (
+    f = m.mass * ((ax - a.offset) * c - off) + m.drag_k * v * (
         v if v >= 0.0 else -v)
     mu = (f if f >= 0.0 else -f) / load
     n = 0
@@ -234,17 +273,21 @@ def _witness(
     return e / spread if e > 0.0 else 0.0
 
 
-def grade_force(a: AidParams, gam: float) -> float:
-    """The grade term [m/s^2] the chassis row takes: the filter's ``gam`` less the offset's
-    uncertainty ``offset_sigma`` towards 0 (soft threshold). The filter sees the grade and the
-    offset's error as one sum; a sum within the offset's uncertainty is taken as offset (the
-    road flat), beyond it as grade. With a calibrated offset (small sigma) it is ``gam``."""
+def grade_force(a: AidParams, s: AidState) -> float:
+    """The grade term [m/s^2] the chassis row takes: the filter's ``gam`` less ``grade_band``
+    towards 0 (on a flat road the sum still wanders by some 0.05 m/s^2: pitch transients, the
+    law's error), plus what the offset ``off`` has beyond its bound ``offset_sigma`` (the
+    sensor's spec: a sum beyond it is a grade, from the start's road taken flat)."""
+    band = a.grade_band
+    gam = s.gam
+    g = gam - band if gam > band else gam + band if gam < -band else 0.0
     band = a.offset_sigma
-    if gam > band:
-        return gam - band
-    if gam < -band:
-        return gam + band
-    return 0.0
+    off = s.off
+    if off > band:
+        return g + off - band
+    if off < -band:
+        return g + off + band
+    return g
 
 
 def _law(

@@ -119,7 +119,7 @@ def step(
             m, p.aid, s.aid if s.aid is not None else start(p.aid, s.vx, s.t), t, h, ax,
             ax if s.ax is None else s.ax, wr4, fz4, scale, loop.vref,
         )
-        gam = grade_force(p.aid, aid.gam)
+        gam = grade_force(p.aid, aid)
         cap = aid.cap
     share = loop.loop.bias / p.drivetrain.n_driven
     vx, forces, dfdvs = speed_step(
@@ -211,7 +211,7 @@ def output(
     accel = (fs[0] + fs[1] + fs[2] + fs[3] - p.vehicle.drag_k * s.vx * abs(s.vx)) / p.vehicle.mass
     aid = s.aid
     speed = s.vx if aid is None else aid.vx
-    grade = 0.0 if aid is None else grade_force(p.aid, aid.gam)
+    grade = 0.0 if aid is None else grade_force(p.aid, aid)
     scale: Floats = s.scale
     radius: Floats = s.radius
     return Estimate(

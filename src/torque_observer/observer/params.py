@@ -78,8 +78,18 @@ class AidParams:
     reference_noise: float = 0.02  #: [m/s] the free-rolling wheels' speed reference ...
     reference_share: float = 0.002  #: ... plus this share of the speed (radius, rolling slip)
     speed_prior: float = 0.2  #: [m/s] 1 sigma of the first speed (the wheels')
-    grade_prior: float = 0.6  #: [m/s^2] 1 sigma of g sin(grade) at start
+    #: [m/s^2] 1 sigma at start of the sum g sin(grade) + the offset's error; the start's sum is
+    #: taken as offset within ``offset_sigma`` (roads mostly flat), the rest as grade
+    grade_prior: float = 0.6
     grade_rate: float = 0.05  #: [m/s^2 / sqrt(s)] its random walk
+    #: [m/s^2 / sqrt(s)] the offset's random walk: far slower than the grade's, so a change of
+    #: their sum is grade (:mod:`.aided`)
+    offset_rate: float = 0.005
+    #: [s] the grade's random walk grows to ``grade_rate`` over this time from the start, so
+    #: that the start's sum settles as offset (:func:`.aided.aided_step`)
+    grade_settle: float = 1.0
+    #: [m/s^2] the chassis row takes the grade's change beyond this (:func:`.aided.grade_force`)
+    grade_band: float = 0.05
     law_error: float = 0.05  #: the law's error in the force balance, share of the forces
     force_noise: float = 150.0  #: [N] the force balance's noise besides ax (wheel-speed noise)
     min_speed: float = 2.0  #: [m/s] the force balance is used above this speed ...

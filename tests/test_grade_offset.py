@@ -1,0 +1,107 @@
+"""The aided filter's split of the accelerometer's offset from the road grade, against a known
+truth: a car held at a constant speed by the wheels' speed reference, the accelerometer reading
+the truth's specific force plus its offset (docs/design.md s.6 signs).
+
+Below ``min_speed`` the filter takes no force balance, so the kinematics and the speed reference
+are all it has: what these tests show is what the two can observe (docs/design.md s.7).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from torque_observer.model import G
+from torque_observer.observer.aided import AidState, aided_step, grade_force, start
+from torque_observer.observer.params import AidParams, VehicleParams
+
+SPEED = 1.5  # [m/s]: above the standstill test, below the force balance's min_speed
+H = 0.01  # [s]
+CAR = VehicleParams(
+    mass=1500.0, inertia=(1.0,) * 4, r0=0.3, kz=2e5, rr_factor=1.0, c1=(1.2,) * 4,
+    c2=(25.0,) * 4, c3=(0.5,) * 4, v_floor=1.0, pitch_gain=0.03,
+)
+
+
+def drive(a: AidParams, grade, offset, duration: float) -> list[tuple[float, AidState]]:
+    """Hold the speed on the road ``grade(t)`` [rise over run] with the sensor's ``offset(t)``
+    [m/s^2]: the specific force along the road is then ``g sin(grade)``, the sensor reads
+    ``(1 + pitch_gain)`` times it plus the offset. Returns the filter's states over time."""
+    wr = (SPEED,) * 4
+    fz = (3700.0,) * 4
+    s = start(a, SPEED, 0.0)
+    out = []
+    ax_prev = math.nan
+    for k in range(1, round(duration / H) + 1):
+        t = k * H
+        f = G * math.sin(math.atan(grade(t)))
+        ax = (1.0 + CAR.pitch_gain) * f + offset(t)
+        s = aided_step(CAR, a, s, t, H, ax, ax if ax_prev != ax_prev else ax_prev, wr, fz,
+                       (1.0, 1.0), SPEED)
+        ax_prev = ax
+        out.append((t, s))
+    return out
+
+
+def g_sin(grade: float) -> float:
+    return G * math.sin(math.atan(grade))
+
+
+def rise(t: float) -> float:
+    """Flat for 10 s, then a 3 % rise over 3 s, then 3 %."""
+    return 0.0 if t < 10.0 else 0.03 if t > 13.0 else 0.01 * (t - 10.0)
+
+
+def test_a_rise_after_a_flat_start_is_grade_and_the_offset_stays():
+    """The flat start's sum of grade and offset is offset; the rise that follows is a change
+    of the sum, and goes to the grade (it walks far faster than the offset)."""
+    a = AidParams()
+    out = drive(a, rise, lambda t: 0.15, 20.0)
+    flat = [s for t, s in out if 5.0 < t < 10.0]
+    assert all(grade_force(a, s) == 0.0 and abs(s.off - 0.15 / 1.03) < 0.02 for s in flat)
+    end = [s for t, s in out if t > 16.0]
+    # the chassis row takes the change beyond grade_band: that much of a grade change is lost
+    assert all(abs(grade_force(a, s) - (g_sin(0.03) - a.grade_band)) < 0.02 for s in end)
+    assert all(abs(s.off - 0.15 / 1.03) < 0.02 for s in end)
+
+
+def test_an_offset_drifting_while_the_road_rises_reads_as_grade():
+    """Not observable within a drive: the sensor's offset drifting (a slow sinusoid as the
+    simulator's, 0.1 m/s^2 over 120 s) changes the sum as a grade does; the grade then reads
+    the rise plus the offset's change since the start, and the offset keeps the start's level."""
+    def drift(t: float) -> float:
+        return 0.05 + 0.1 * math.sin(2.0 * math.pi * t / 120.0)
+    a = AidParams()
+    out = drive(a, rise, drift, 20.0)
+    for t, s in out:
+        if t > 16.0:
+            moved = (drift(t) - drift(0.0)) / 1.03
+            assert moved > 0.05  # the case is a real one
+            assert abs(grade_force(a, s) - (g_sin(0.03) - a.grade_band) - moved) < 0.03
+            assert abs(s.off - drift(0.0) / 1.03) < 0.03
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_grade_from_the_start_is_grade_only_beyond_the_offset_bound(sign):
+    """Not observable: 8 % from the first sample reads as a sum, and what the offset's bound
+    allows is taken as offset (the road taken flat at start). The chassis row's grade is the
+    true sum less the bound, so a true offset of the other sign than the grade (here 0.1
+    against a bound of 0.3) leaves the most out."""
+    a = AidParams()
+    off = -0.1 * sign
+    out = drive(a, lambda t: 0.08 * sign, lambda t: off, 5.0)
+    s = out[-1][1]
+    total = g_sin(0.08 * sign) + off / 1.03
+    assert s.gam + s.off == pytest.approx(total, abs=0.02)
+    # the chassis row's grade: the sum less the bound; the truth's is 0.4 m/s^2 more
+    assert grade_force(a, s) == pytest.approx(total - a.offset_sigma * sign, abs=0.02)
+    assert abs(grade_force(a, s) - g_sin(0.08 * sign)) > 0.3
+
+
+def test_a_calibrated_offset_gives_the_grade_from_the_start():
+    """What a user must do for a grade from the start: calibrate (or carry over) the offset;
+    its small uncertainty leaves the grade within it."""
+    a = AidParams(offset=0.1, offset_sigma=0.02)
+    out = drive(a, lambda t: 0.08, lambda t: 0.1, 5.0)
+    assert grade_force(a, out[-1][1]) == pytest.approx(g_sin(0.08), abs=0.03)
