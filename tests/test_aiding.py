@@ -17,6 +17,7 @@ import pytest
 from torque_observer.config import parse_config, read_yaml
 from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
+from torque_observer.model import G
 
 pytestmark = pytest.mark.slow
 
@@ -153,3 +154,47 @@ def test_no_ceiling_where_no_wheel_locks(scenario):
     _, without = run(scenario, "accelerometer", "friction", "no-lock")
     _, with_lock = run(scenario, "accelerometer", "friction")
     assert pct(with_lock) == pct(without)
+
+
+def _grades(scenario: str, *overlays: str):
+    """The grade term the chassis row takes (``Estimate.grade``) at every sample of
+    ``scenario`` and the truth's ``g sin(grade)`` there: the scenario's grade profile over the
+    distance the simulated car travelled."""
+    from torque_observer.inject import generate
+    from torque_observer.observer import Observer
+    from torque_observer.replay import run_replay
+    from torque_observer.sim import load_scenario
+
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    sc = load_scenario(scenario)
+    traffic = generate(sc)
+    samples: list = []
+    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    obs = Observer(cfg)
+    t = np.array([s.t for s in samples])
+    est = np.array([obs.update(s.t, s.omega, s.load, s.brake, s.ax).grade for s in samples])
+    tt = np.asarray(traffic.truth["time"])
+    vx = np.asarray(traffic.truth["vx"])
+    x = np.concatenate(([0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * np.diff(tt))))
+    prof = np.asarray(sc.vehicle.grade)
+    rise = np.interp(np.interp(t, tt, x), prof[:, 0], prof[:, 1])
+    return t, est, G * np.sin(np.arctan(rise)), np.interp(t, tt, x)
+
+
+def test_a_rise_after_a_flat_start_is_grade():
+    """The wet mixed drive starts on the flat and climbs 3 % from 60 m on (uncalibrated
+    offset, 0.03-0.05 m/s^2 in this seed): the start's sum is offset, the rise's change of it
+    grade, less the 0.05 m/s^2 ``grade_band``. (Taking the sum beyond the offset's 0.3 m/s^2
+    band, as the filter did before it had the offset as a state, gives ~0.06 of the rise's
+    0.29.)"""
+    t, est, truth, x = _grades("wet-mixed-drive", "accelerometer")
+    flat = (t > 1.0) & (x < 60.0)
+    assert flat.sum() > 50 and np.abs(est[flat]).max() < 0.05
+    top = (x > 140.0) & (x < 200.0) & (t < 11.5)  # on the 3 %, before the last stop
+    assert top.sum() > 50
+    err = np.abs(est[top] - truth[top])
+    # (the traction phase at 9-10.5 s moves the sum by up to 0.1 more: the pitch's transient)
+    assert np.median(err) < 0.1 and np.percentile(err, 90) < 0.15, np.percentile(err, [50, 90])
