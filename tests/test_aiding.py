@@ -188,7 +188,7 @@ def test_a_rise_after_a_flat_start_is_grade():
     """The wet mixed drive starts on the flat and climbs 3 % from 60 m on (uncalibrated
     offset, 0.03-0.05 m/s^2 in this seed): the start's sum is offset, the rise's change of it
     grade, less the 0.05 m/s^2 ``grade_band``. (Taking the sum beyond the offset's 0.3 m/s^2
-    band, as the filter did before it had the offset as a state, gives ~0.06 of the rise's
+    band, as the filter did before it had the offset as a state, gave 0.03 of the rise's
     0.29.)"""
     t, est, truth, x = _grades("wet-mixed-drive", "accelerometer")
     flat = (t > 1.0) & (x < 60.0)
