@@ -8,10 +8,10 @@ x axis, which tilts with the body's pitch (docs/design.md s.6):
 
 ``pitch_gain`` is g times the body's nose-down pitch per unit specific force (from the pitch
 gradient in deg/g), ``offset`` the sensor's offset as configured (calibrated standing on the
-flat, or 0), ``off`` what the true offset has beyond it (over ``1 + pitch_gain``), bounded by
-its uncertainty ``offset_sigma``. The filter's state is ``(vx, gam, off)``; it predicts with
-the kinematics (``gam`` and ``off`` random walks, the offset's far slower) and takes three
-scalar measurements:
+flat, or 0), ``off`` what the true offset has beyond it (over ``1 + pitch_gain``), within its
+uncertainty ``offset_sigma`` (beyond it the chassis row takes it as grade). The filter's state
+is ``(vx, gam, off)``; it predicts with the kinematics (``gam`` and ``off`` random walks, the
+offset's far slower) and takes three scalar measurements:
 
 * **speed reference** ``vx = omega Rr`` of the free-rolling undriven wheels (brake off, as the
   drivetrain loop finds them: :func:`.drivetrain.reference`), and ``vx = 0`` at standstill
@@ -133,7 +133,7 @@ def aided_step(
     v = s.vx + h * acc
     v_kin = s.v_kin + h * acc
     gam, off = s.gam, s.off
-    psg, psb = s.p_vg + s.p_vb, s.p_gb + s.p_bb  # (the sum's column less its speed row)
+    psg, psb = s.p_vg + s.p_vb, s.p_gb + s.p_bb  # (vx's and off's covariances with gam + off)
     pvv = (s.p_vv - 2.0 * h * psg + h * h * (s.p_gg + s.p_gb + psb)
            + math.pow(a.accel_noise * c * h, 2.0))
     pvg = s.p_vg - h * (s.p_gg + s.p_gb)
@@ -169,9 +169,7 @@ def aided_step(
     share = s.law_share
     cap = s.cap
     if a.lock_time > 0.0 and av > a.min_speed:
-        band = a.offset_sigma  # (the offset's part of the sum: :func:`grade_force`)
-        o = -band if off < -band else band if off > band else off
-        cap = _lock(m, a, cap, h, ax, c, o, v, wr, fz, scale)
+        cap = _lock(m, a, cap, h, ax, c, _bounded(off, a.offset_sigma), v, wr, fz, scale)
     if av > a.min_speed:
         total, dtotal, spread, top = _law(m, v, wr, fz, scale, cap)
         if top < a.max_slip:
@@ -221,10 +219,10 @@ def _lock(
     the peak, so it sets a first ceiling or raises one, never lowers it (the spin-up after a
     release would). ``F = M ((ax - offset) c - off) + F_aero``, ``off`` the part of the
     filter's ``gam + off`` the chassis row does not take as grade (:func:`grade_force`): the
-    offset's error would otherwise be
-    half of an icy road's force. The ceiling follows it with ``lock_time`` and holds otherwise;
-    it is dropped (inf) when the measured mean friction passes :data:`LOCK_RELEASE` times the
-    ceiling plus the accelerometer's noise and offset uncertainty in friction (grip is back).
+    offset's error would otherwise be half of an icy road's force. The ceiling follows it with
+    ``lock_time`` and holds otherwise; it is dropped (inf) when the measured mean friction
+    passes :data:`LOCK_RELEASE` times the ceiling plus the accelerometer's noise and offset
+    uncertainty in friction (grip is back).
     """
     inv, _ = slip_scale(v, m.v_floor)
     load = fz[0] + fz[1] + fz[2] + fz[3]
@@ -278,16 +276,13 @@ def grade_force(a: AidParams, s: AidState) -> float:
     towards 0 (on a flat road the sum still wanders by some 0.05 m/s^2: pitch transients, the
     law's error), plus what the offset ``off`` has beyond its bound ``offset_sigma`` (the
     sensor's spec: a sum beyond it is a grade, from the start's road taken flat)."""
-    band = a.grade_band
     gam = s.gam
-    g = gam - band if gam > band else gam + band if gam < -band else 0.0
-    band = a.offset_sigma
-    off = s.off
-    if off > band:
-        return g + off - band
-    if off < -band:
-        return g + off + band
-    return g
+    return gam - _bounded(gam, a.grade_band) + s.off - _bounded(s.off, a.offset_sigma)
+
+
+def _bounded(x: float, band: float) -> float:
+    """``x`` within ``+-band``."""
+    return -band if x < -band else band if x > band else x
 
 
 def _law(
