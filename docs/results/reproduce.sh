@@ -69,6 +69,9 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/friction.yaml -o $R/aiding/friction --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/no-lock.yaml -o $R/aiding/both --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml -o $R/aiding/lock --no-plots
+#     the accelerometer's offset against the grade: the 8 % stops with a calibrated offset
+torque-observer evaluate uphill-stop icy-road --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/offset-uphill.yaml -o $R/aiding/offset-up --no-plots
+torque-observer evaluate downhill-stop --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/offset-downhill.yaml -o $R/aiding/offset-down --no-plots
 #     and the driven axle's radius scale (docs/results.md, "The driven axle's rolling radius")
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/radius.yaml -o $R/aiding/radius --no-plots
 python tools/radius_adaptation.py --overlay $R/config/radius.yaml
