@@ -1,7 +1,8 @@
-"""Build hook: compiles the observer's hot path with mypyc, as one group.
+"""Build hook: compiles the observer's and the daemon's hot path with mypyc, as one group.
 
-The group is ``torque_observer.compiled.GROUP``: the ``torque_observer/observer/`` package and
-``torque_observer/model.py``.
+The group is ``torque_observer.compiled.GROUP``: the ``torque_observer/observer/`` package,
+``torque_observer/model.py`` (``OBSERVER``) and the daemon's per-frame and per-tick modules
+``e2e.py``, ``plausibility.py`` and ``inputs.py`` (``DAEMON``).
 
 Everything else about the package is in ``pyproject.toml``. The compiled modules and the pure
 Python sources are one and the same files; the extension is only faster (``README.md``,

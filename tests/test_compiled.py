@@ -1,10 +1,12 @@
-"""The mypyc-compiled observer group (setup.py) against its own pure-Python sources.
+"""The mypyc-compiled group (setup.py) against its own pure-Python sources.
 
-``torque_observer.compiled.GROUP`` (the observer package and the tyre model) is compiled at
-install time unless ``TORQUE_OBSERVER_PURE=1`` (or no compiler); the sources beside the
-extensions are the one source of truth. Here the pure sources are imported under another
-package name (``torque_observer.compiled.load_pure``) and both are fed the same braking profile:
-the estimates must agree (to 1e-12 relative; in practice they are bit-identical). No timing.
+``torque_observer.compiled.GROUP`` (the observer package and the tyre model, ``OBSERVER``; the
+daemon's per-frame modules, ``DAEMON``) is compiled at install time unless
+``TORQUE_OBSERVER_PURE=1`` (or no compiler); the sources beside the extensions are the one
+source of truth. Here the pure sources are imported under another package name
+(``torque_observer.compiled.load_pure``) and both are fed the same braking profile: the
+estimates must agree (to 1e-12 relative; in practice they are bit-identical); and both replay
+the same damaged traffic: the output frames must be the same bytes. No timing.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from torque_observer import load_config
-from torque_observer.compiled import GROUP, is_compiled, load_pure, source
+from torque_observer.compiled import DAEMON, GROUP, OBSERVER, is_compiled, load_pure, source
 from torque_observer.config import DEFAULT_CONFIG
 
 MODULES = {m: importlib.import_module(m) for m in GROUP}
@@ -64,7 +66,9 @@ def test_the_group_is_every_module_of_the_observer_package():
     Python, and its calls from the group would leave native code."""
     package = Path(source("torque_observer.observer.core")).parent
     found = {f"torque_observer.observer.{p.stem}" for p in package.glob("*.py")}
-    assert found - {"torque_observer.observer.__init__"} == set(GROUP) - {"torque_observer.model"}
+    assert found - {"torque_observer.observer.__init__"} == set(OBSERVER) - {
+        "torque_observer.model"}
+    assert set(GROUP) == set(OBSERVER) | set(DAEMON)
 
 
 def test_the_group_is_compiled_where_the_build_is_meant_to_compile():
@@ -110,3 +114,64 @@ def test_compiled_and_pure_give_the_same_estimates(drivetrain, smoothing, with_a
         )
     assert a.resets == b.resets > 0
     assert (aided > 0) == with_ax  # the aided filter ran (or not) on both
+
+
+def damaged(messages, every: int = 37):
+    """Input traffic with faults for the daemon's per-frame code: every ``every``-th frame's
+    CRC byte flipped, the next one sent twice (a repeated counter), one in 50 left out, and
+    one wheel-speed frame in 97 a jump of all four wheels to 150 rad/s with a good CRC and
+    the sender's counter (the plausibility checks)."""
+    import can
+
+    from torque_observer.codec import InputEncoder
+
+    enc = InputEncoder()
+    speeds = enc.db.get_message_by_name("WheelSpeeds").frame_id
+    out, n = [], 0
+    for i, m in enumerate(messages):
+        data = bytearray(m.data)
+        if m.arbitration_id == speeds:
+            n += 1
+            if n % 97 == 0:
+                values = {f"WheelSpeed_{w}": 150.0 for w in ("FL", "FR", "RL", "RR")}
+                data = bytearray(enc.encode("WheelSpeeds", {**values,
+                                                            "WheelSpeeds_Counter": data[1] & 15}))
+        if i % every == 0:
+            data[0] ^= 0x5A
+        if i % 50 == 7:
+            continue
+        frame = can.Message(timestamp=m.timestamp, arbitration_id=m.arbitration_id,
+                            is_extended_id=False, data=data)
+        out.append(frame)
+        if i % every == 1:
+            out.append(frame)
+    return out
+
+
+@pytest.mark.skipif(not COMPILED, reason="pure install: nothing compiled to compare with")
+def test_compiled_and_pure_replay_the_same_frames():
+    """The daemon's per-frame modules (``DAEMON``: E2E check, plausibility, sample-and-hold,
+    sample clock, sample grid) compiled and pure, driven by the same Core: the same output
+    bytes, ticks and drop counts on traffic that takes their fault paths too."""
+    from torque_observer.config import load_config as load
+    from torque_observer.inject import generate
+    from torque_observer.replay import run_replay
+    from torque_observer.sim import load_scenario
+
+    config = Path(__file__).resolve().parents[1] / "config" / "simulated-car.yaml"
+    traffic = damaged(generate(load_scenario("wet-mixed-drive"), seed=3).messages)
+    got = {}
+    for name, replay, cfg in (
+            ("installed", run_replay, load(config)),
+            ("pure", load_pure("replay").run_replay, load_pure("config").load_config(config))):
+        frames = []
+        res = replay(cfg, traffic, frames.append)
+        s = res.status
+        got[name] = ([(f.timestamp, f.arbitration_id, bytes(f.data)) for f in frames],
+                     res.ticks, res.samples,
+                     (s.e2e_errors, s.range_errors, s.dlc_errors, tuple(s.rejects)))
+    assert is_compiled(MODULES["torque_observer.inputs"]) or not EXPECT_COMPILED
+    assert not is_compiled(load_pure("inputs"))
+    frames, ticks, samples, drops = got["installed"]
+    assert drops[0] > 0 and sum(drops[3]) > 0  # the fault paths ran
+    assert got["installed"] == got["pure"]

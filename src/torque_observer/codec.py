@@ -849,6 +849,12 @@ def _age_ms(age: float) -> int:
     return max(0, int(age * 1000.0))
 
 
+#: EstimateConfidence's and EstimateAdaptation's signals in the order their positional
+#: packers take them (``OutputEncoder._confidence``, ``OutputEncoder._adaptation``)
+CONFIDENCE_SIGNALS = ("ConfidenceValid", "ModelMismatch", "AccelAided", "TorqueSigma_Front",
+                      "FrictionScale_Front", "TorqueSigma_Rear", "FrictionScale_Rear",
+                      "RoadGrade")
+ADAPTATION_SIGNALS = ("RadiusScale_Front", "RadiusScale_Rear", "AdaptationValid")
 #: the estimate signals of the front and the rear axle's frame, by quantity
 _AXLE_NAMES = {q: ((f"{q}_{WHEELS[0]}", f"{q}_{WHEELS[1]}"),
                    (f"{q}_{WHEELS[2]}", f"{q}_{WHEELS[3]}")) for q in ("Torque", "Force")}
@@ -913,13 +919,17 @@ class OutputEncoder:
         if self.adaptation:
             self._radius_lim = tuple(self._limits[("EstimateAdaptation", f"RadiusScale_{a}")]
                                      for a in ("Front", "Rear"))
+            #: packs :meth:`_adaptation`'s values (positional, made once)
+            self._adapt_pack = self._plan("EstimateAdaptation", ADAPTATION_SIGNALS)
         if self.confidence:
             lim = self._limits
+            #: per axle (front, rear): the (min, max) of its torque sigma and friction scale
             self._conf_lim = tuple(
-                (f"TorqueSigma_{a}", lim[("EstimateConfidence", f"TorqueSigma_{a}")],
-                 f"FrictionScale_{a}", lim[("EstimateConfidence", f"FrictionScale_{a}")])
-                for a in ("Front", "Rear"))
+                (lim[("EstimateConfidence", f"TorqueSigma_{a}")],
+                 lim[("EstimateConfidence", f"FrictionScale_{a}")]) for a in ("Front", "Rear"))
             self._grade_lim = lim[("EstimateConfidence", "RoadGrade")]
+            #: packs :meth:`_confidence`'s values (positional, made once)
+            self._conf_pack = self._plan("EstimateConfidence", CONFIDENCE_SIGNALS)
 
     @property
     def frame_ids(self) -> list[int]:
@@ -1003,9 +1013,10 @@ class OutputEncoder:
             send("TireForceEstimate", force(1, v, d, fx[2], fx[3]), t),
         ]
         if self.confidence:  # before the speed frame, which closes a tick for a reader
-            frames.append(self._frame("EstimateConfidence", self._confidence(p), t))
+            frames.append(send("EstimateConfidence", self._conf_pack(*self._confidence(p)), t))
         if self.adaptation:
-            frames.append(self._frame("EstimateAdaptation", self._adaptation(p, v), t))
+            frames.append(send("EstimateAdaptation", self._adapt_pack(*self._adaptation(p, v)),
+                               t))
         frames.append(send("VehicleSpeedEstimate", speed(v, d, int(p.reset), p.speed), t))
         return frames
 
@@ -1036,32 +1047,33 @@ class OutputEncoder:
                                                        "ObserverReset", "VehicleSpeed")))
         return tuple(out)
 
-    def _confidence(self, p: Published) -> dict[str, Any]:
-        """EstimateConfidence's values: an uncertainty that does not fit (or is not finite)
-        is sent as the largest the DBC carries, never as a small one."""
+    def _confidence(self, p: Published) -> tuple[Any, ...]:
+        """EstimateConfidence's values, in :data:`CONFIDENCE_SIGNALS` order: an uncertainty
+        that does not fit (or is not finite) is sent as the largest the DBC carries, never as a
+        small one."""
         clamp = self._clamp
-        out: dict[str, Any] = {"ConfidenceValid": int(p.valid), "ModelMismatch": int(p.mismatch),
-                               "AccelAided": int(p.aided)}
-        for axle, (sigma, sigma_lim, scale, scale_lim) in enumerate(self._conf_lim):
-            value, fine = clamp(sigma_lim, float(p.sigma[axle]))
-            out[sigma] = value if fine else sigma_lim[1]
-            out[scale] = clamp(scale_lim, float(p.scale[axle]))[0]
+        (sigma_f, scale_f), (sigma_r, scale_r) = self._conf_lim
+        sigma, scale = p.sigma, p.scale
+        front, fine = clamp(sigma_f, float(sigma[0]))
+        rear, fine_r = clamp(sigma_r, float(sigma[1]))
         g = p.grade / G
         grade = 100.0 * math.tan(math.asin(g)) if -1.0 < g < 1.0 else math.copysign(1e9, g)
-        out["RoadGrade"] = clamp(self._grade_lim, grade)[0]
-        return out
+        return (int(p.valid), int(p.mismatch), int(p.aided),
+                front if fine else sigma_f[1], clamp(scale_f, float(scale[0]))[0],
+                rear if fine_r else sigma_r[1], clamp(scale_r, float(scale[1]))[0],
+                clamp(self._grade_lim, grade)[0])
 
-    def _adaptation(self, p: Published, valid: int) -> dict[str, Any]:
-        """EstimateAdaptation's values: a scale within the DBC's range, a non-finite one as 1
-        (as configured) with the valid bit cleared."""
-        out: dict[str, Any] = {}
-        for axle, name in enumerate(("Front", "Rear")):
+    def _adaptation(self, p: Published, valid: int) -> tuple[Any, ...]:
+        """EstimateAdaptation's values, in :data:`ADAPTATION_SIGNALS` order: a scale within the
+        DBC's range, a non-finite one as 1 (as configured) with the valid bit cleared."""
+        out: list[Any] = []
+        for axle in range(2):
             x = float(p.radius[axle])
             if not math.isfinite(x):
                 x, valid = 1.0, 0
-            out[f"RadiusScale_{name}"] = self._clamp(self._radius_lim[axle], x)[0]
-        out["AdaptationValid"] = valid
-        return out
+            out.append(self._clamp(self._radius_lim[axle], x)[0])
+        out.append(valid)
+        return tuple(out)
 
     def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
         """The four ObserverStatus pages, timestamped ``t`` [s]: page 3 carries the next two

@@ -16,8 +16,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
-#: Compiled modules, pure maths only (no I/O, no configuration, no third-party imports).
-GROUP = (
+#: The observer's maths (no I/O, no configuration, no third-party imports).
+OBSERVER = (
     "torque_observer.model",
     "torque_observer.observer.params",
     "torque_observer.observer.state",
@@ -29,6 +29,17 @@ GROUP = (
     "torque_observer.observer.smoother",
     "torque_observer.observer.core",
 )
+#: The daemon's per-frame and per-tick state that ``runtime.Core`` drives on every input frame
+#: and tick (docs/daemon.md, "Replay speed"): the E2E counter and CRC check, the plausibility
+#: checks, the inputs' sample-and-hold, sample clock, cycle monitor and sample grid. Pure logic
+#: with every time an argument (no bus, no clock); compiled with the observer in one group.
+DAEMON = (
+    "torque_observer.e2e",
+    "torque_observer.plausibility",
+    "torque_observer.inputs",
+)
+#: Every compiled module: one mypyc group, so calls between them stay native.
+GROUP = OBSERVER + DAEMON
 #: Name of the package the pure sources are imported as.
 PURE = "_torque_observer_pure"
 _ROOT = Path(__file__).resolve().parent
@@ -53,10 +64,15 @@ class _PureFinder(importlib.abc.MetaPathFinder):
         if name != PURE and not name.startswith(PURE + "."):
             return None
         rel = _ROOT.joinpath(*name.split(".")[1:])
-        if name == PURE or rel.is_dir():  # a package without running its __init__
+        if name == PURE:  # the top package without running its __init__ (it imports much)
             spec = importlib.machinery.ModuleSpec(name, None, is_package=True)
             spec.submodule_search_locations = [str(rel)]
             return spec
+        if rel.is_dir():  # a subpackage with its __init__ (what ``from .observer import`` reads)
+            init = rel / "__init__.py"
+            return importlib.util.spec_from_file_location(
+                name, init, loader=importlib.machinery.SourceFileLoader(name, str(init)),
+                submodule_search_locations=[str(rel)])
         return importlib.util.spec_from_file_location(
             name, rel.with_suffix(".py"), loader=importlib.machinery.SourceFileLoader(
                 name, str(rel.with_suffix(".py"))

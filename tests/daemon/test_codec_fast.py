@@ -249,8 +249,9 @@ def test_input_decode_matches_the_cantools_reference(specs, payload):
 
 def _by_name(enc, p):
     """The estimate frames as the encoder builds them by name (its general path, the one the
-    status pages take): the reference of the positional packers."""
-    from torque_observer.codec import _AXLE_NAMES
+    status pages take), confidence and adaptation values by their signals' names: the reference
+    of the positional packers."""
+    from torque_observer.codec import _AXLE_NAMES, ADAPTATION_SIGNALS, CONFIDENCE_SIGNALS
 
     v, d = int(p.valid), int(p.degraded and p.valid)
     out = []
@@ -260,9 +261,11 @@ def _by_name(enc, p):
             out.append(enc._frame(mname, {f"{q}Axle": axle, f"{q}Valid": v, f"{q}Degraded": d,
                                           a: values[2 * axle], b: values[2 * axle + 1]}, p.t))
     if enc.confidence:
-        out.append(enc._frame("EstimateConfidence", enc._confidence(p), p.t))
+        values = dict(zip(CONFIDENCE_SIGNALS, enc._confidence(p), strict=True))
+        out.append(enc._frame("EstimateConfidence", values, p.t))
     if enc.adaptation:
-        out.append(enc._frame("EstimateAdaptation", enc._adaptation(p, v), p.t))
+        values = dict(zip(ADAPTATION_SIGNALS, enc._adaptation(p, v), strict=True))
+        out.append(enc._frame("EstimateAdaptation", values, p.t))
     out.append(enc._frame("VehicleSpeedEstimate", {"SpeedValid": v, "SpeedDegraded": d,
                                                     "ObserverReset": int(p.reset),
                                                     "VehicleSpeed": p.speed}, p.t))
