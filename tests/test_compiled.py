@@ -172,6 +172,7 @@ def test_compiled_and_pure_replay_the_same_frames():
                      (s.e2e_errors, s.range_errors, s.dlc_errors, tuple(s.rejects)))
     assert is_compiled(MODULES["torque_observer.inputs"]) or not EXPECT_COMPILED
     assert not is_compiled(load_pure("inputs"))
-    frames, ticks, samples, drops = got["installed"]
+    frames, ticks, _, drops = got["installed"]
+    assert len(frames) >= 5 * ticks > 0
     assert drops[0] > 0 and sum(drops[3]) > 0  # the fault paths ran
     assert got["installed"] == got["pure"]
