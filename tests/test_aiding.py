@@ -96,10 +96,11 @@ def test_the_uncertainty_is_honest(scenario):
     assert m.sigma_ratio[0] <= 3.0, m.sigma_ratio
 
 
-def _caps(scenario: str, *overlays: str):
-    """The observer's friction ceiling at every sample of ``scenario`` (the replay's own
-    samples fed to an observer of the same configuration), with the sample times, and the
-    truth."""
+def _observe(scenario, *overlays: str, fault=None):
+    """The replay's own samples of ``scenario`` (a name or a :class:`Scenario`) fed to an
+    observer of the same configuration, ``fault(t, ax)`` [s, m/s^2] replacing each
+    accelerometer reading when given: the sample times, the estimates, the friction ceiling at
+    every sample, and the truth."""
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
     from torque_observer.replay import run_replay
@@ -109,17 +110,26 @@ def _caps(scenario: str, *overlays: str):
     for name in overlays:
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
     cfg = parse_config(tree, str(CAR))
-    traffic = generate(load_scenario(scenario))
+    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    traffic = generate(sc)
     samples: list = []
     run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
     obs = Observer(cfg)
-    t, cap = [], []
+    t, est, cap = [], [], []
     for s in samples:
-        obs.update(s.t, s.omega, s.load, s.brake, s.ax)
+        ax = s.ax if fault is None else fault(s.t, s.ax)
+        est.append(obs.update(s.t, s.omega, s.load, s.brake, ax))
         aid = obs.state.aid
         t.append(s.t)
         cap.append(float("inf") if aid is None else aid.cap)
-    return np.array(t), np.array(cap), traffic.truth
+    return np.array(t), est, np.array(cap), traffic.truth
+
+
+def _caps(scenario: str, *overlays: str):
+    """The observer's friction ceiling at every sample of ``scenario``, the sample times, and
+    the truth (:func:`_observe`)."""
+    t, _, cap, truth = _observe(scenario, *overlays)
+    return t, cap, truth
 
 
 def test_an_icy_lock_puts_the_truths_friction_peak_on_the_law():
@@ -153,3 +163,74 @@ def test_no_ceiling_where_no_wheel_locks(scenario):
     _, without = run(scenario, "accelerometer", "friction", "no-lock")
     _, with_lock = run(scenario, "accelerometer", "friction")
     assert pct(with_lock) == pct(without)
+
+
+#: A stop on dry asphalt at 25 m/s with a pedal step that locks the front wheels (no ABS is
+#: modelled): the rears stay below their peak; released after 1.35 s.
+DRY_LOCK = {
+    "description": "dry asphalt, 25 m/s, a pedal step that locks the fronts, release",
+    "duration": 4.0, "seed": 3, "initial_speed": 25.0, "surface": "dry_asphalt",
+    "driver": {"type": "script",
+               "pedal": [[0, 0], [1.0, 0], [1.15, 330], [2.5, 330], [2.6, 0], [4.0, 0]]},
+}
+
+
+@pytest.mark.parametrize("fault", ["dead", "stuck"])
+def test_a_faulty_accelerometer_does_not_set_a_ceiling_in_a_dry_lock(fault):
+    """The ceiling's risk: an accelerometer that reads plausibly but wrongly (0, or stuck at its
+    cruise value, from before the pedal) during a real lock on a dry road says the force is far
+    below the law's, which on ice proves a low friction peak. The loads say otherwise (the
+    front axle takes ~17 % more of the load), so no ceiling is learnt, and the front torques in
+    the lock stay within the sigma the observer states (against the truth)."""
+    from torque_observer.sim import parse_scenario
+
+    sc = parse_scenario(DRY_LOCK, "dry-lock")
+    t0 = 0.9
+    stuck: list[float] = []
+
+    def bad(t: float, ax: float) -> float:
+        if t < t0:
+            return ax
+        if fault == "dead":
+            return 0.0
+        if not stuck:
+            stuck.append(ax)
+        return stuck[0]
+
+    tt, est, cap, truth = _observe(sc, "accelerometer", fault=bad)
+    tr = truth["time"]
+    k = np.searchsorted(tr, tt).clip(0, len(tr) - 1)
+    vx = np.asarray(truth["vx"], dtype=float)[k]
+    # the case is real: the fronts slide (truth's slip beyond 15 %), at a true deceleration far
+    # beyond what the faulty sensor says
+    rr = 0.3  # an approximate rolling radius suffices for "beyond 15 %"
+    slip = (np.asarray(truth["omega_FL"], dtype=float)[k] * rr - vx) / vx
+    lock = (tt > 1.4) & (tt < 2.5)
+    assert (slip[lock] < -0.15).all()
+    assert np.asarray(truth["dvx_dt"], dtype=float)[k][lock].max() < -6.0
+    assert np.isinf(cap).all()
+    true_t = np.column_stack([np.asarray(truth[f"torque_{w}"], dtype=float)[k]
+                              for w in ("FL", "FR")])
+    torque = np.array([e.torque[:2] for e in est])
+    sigma = np.array([e.sigma[0] for e in est])
+    used = lock & np.array([not e.degraded for e in est])
+    assert used.sum() > 50
+    err = np.abs(torque - true_t)[used]
+    beyond = float(np.mean(err > 2.0 * sigma[used][:, None]))
+    assert beyond <= 0.05, beyond
+    assert all(e.mismatch for e, u in zip(est, used, strict=True) if u)
+
+
+def test_the_dry_lock_with_a_sound_accelerometer_keeps_its_torques():
+    """The same dry lock with the accelerometer sound: whatever the ceiling does, the front
+    torques in the lock are within 15 % of the truth's (the law over-reads a dry lock, 1.85
+    against ~0.8: a ceiling there is the sliding friction, not ice's)."""
+    from torque_observer.sim import parse_scenario
+
+    tt, est, cap, truth = _observe(parse_scenario(DRY_LOCK, "dry-lock"), "accelerometer")
+    tr = truth["time"]
+    k = np.searchsorted(tr, tt).clip(0, len(tr) - 1)
+    lock = (tt > 1.6) & (tt < 2.5)
+    true_fl = np.asarray(truth["torque_FL"], dtype=float)[k][lock]
+    est_fl = np.array([e.torque[0] for e in est])[lock]
+    assert float(np.median(np.abs(est_fl - true_fl) / np.abs(true_fl))) < 0.15

@@ -56,6 +56,15 @@ LOCK_SHARE: Final = 0.5
 #: The ceiling is contradicted, and dropped, when the measured mean friction exceeds it this
 #: many times, beyond the accelerometer's noise and offset (:func:`_lock`).
 LOCK_RELEASE: Final = 2.0
+#: The largest load transfer of a passenger car: the front axle's share of the total load moves
+#: by at most this x the specific force over g (the CG height over the wheelbase, 0.2 on the
+#: simulated car; 0.3 allows a tall van) (:func:`_lock`).
+TRANSFER_MAX: Final = 0.3
+#: The specific force [m/s^2] the loads may prove beyond the accelerometer's before they
+#: contradict it: the body's pitch overshoot and the load sensors' noise (:func:`_lock`).
+TRANSFER_MARGIN: Final = 1.0
+#: Time constant [s] of the front load share and ``ax`` kept at the speed references.
+REF_TIME: Final = 0.3
 
 
 @final
@@ -66,6 +75,7 @@ class AidState:
     def __init__(
         self, vx: float, gam: float, p_vv: float, p_vg: float, p_gg: float, t_ref: float,
         v_kin: float = 0.0, law_share: float = 0.0, cap: float = math.inf,
+        share_ref: float = math.nan, ax_ref: float = 0.0, doubt: bool = False,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive (with the offset's error)
@@ -82,6 +92,13 @@ class AidState:
         #: the friction ceiling a wheel lock proved [-] (inf: none): no wheel's law force
         #: exceeds ``cap Fz`` (:func:`_lock`)
         self.cap = cap
+        #: the front axle's share of the measured loads [-] and ``ax`` [m/s^2] at the speed
+        #: references (low-passed; NaN: none yet): what the load transfer is measured from
+        self.share_ref = share_ref
+        self.ax_ref = ax_ref
+        #: the loads contradicted the accelerometer since the last speed reference: no
+        #: friction ceiling (:func:`_contradicted`)
+        self.doubt = doubt
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
@@ -118,6 +135,7 @@ def aided_step(
     pvg = s.p_vg - h * s.p_gg
     pgg = s.p_gg + a.grade_rate * a.grade_rate * h
     t_ref = s.t_ref
+    share_ref, ax_ref, doubt = s.share_ref, s.ax_ref, s.doubt
     y = math.nan  # a speed measurement, and its variance
     var = 0.0
     if vref == vref and _plausible_reference(vref, v, pvv):
@@ -135,11 +153,25 @@ def aided_step(
         pvv, pvg, pgg = (1.0 - kv) * pvv, (1.0 - kv) * pvg, pgg - kg * pvg
         t_ref = t
         v_kin = v
+        doubt = False
+        load = fz[0] + fz[1] + fz[2] + fz[3]
+        if load > 0.0:
+            fs = (fz[0] + fz[1]) / load
+            if share_ref != share_ref:
+                share_ref, ax_ref = fs, ax
+            else:
+                k = h / (REF_TIME + h)
+                share_ref += k * (fs - share_ref)
+                ax_ref += k * (ax - ax_ref)
     av = v if v >= 0.0 else -v
     share = s.law_share
     cap = s.cap
-    if a.lock_time > 0.0 and av > a.min_speed:
-        cap = _lock(m, a, cap, h, ax, c, gam, v, wr, fz, scale)
+    if a.lock_time > 0.0:
+        doubt = doubt or _contradicted(ax, c, fz, share_ref, ax_ref)
+        if doubt or share_ref != share_ref:
+            cap = math.inf
+        elif av > a.min_speed:
+            cap = _lock(m, a, cap, h, ax, c, gam, v, wr, fz, scale)
     if av > a.min_speed:
         total, dtotal, spread, top = _law(m, v, wr, fz, scale, cap)
         if top < a.max_slip:
@@ -164,7 +196,7 @@ def aided_step(
             share += h / (WITNESS_TIME + h) * (
                 _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap) - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
-    return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap)
+    return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, share_ref, ax_ref, doubt)
 
 
 def _lock(
@@ -186,6 +218,9 @@ def _lock(
     half of an icy road's force. The ceiling follows it with ``lock_time`` and holds otherwise;
     it is dropped (inf) when the measured mean friction passes :data:`LOCK_RELEASE` times the
     ceiling plus the accelerometer's noise and offset uncertainty in friction (grip is back).
+
+    The low measured force must be the accelerometer's truth, not its fault: the caller learns
+    no ceiling, and drops one, while the loads contradict it (:func:`_contradicted`).
     """
     inv, _ = slip_scale(v, m.v_floor)
     load = fz[0] + fz[1] + fz[2] + fz[3]
@@ -210,6 +245,23 @@ def _lock(
     if cap != math.inf and mu > LOCK_RELEASE * cap + (a.accel_noise + a.offset_sigma) / G:
         return math.inf
     return cap
+
+
+def _contradicted(ax: float, c: float, fz: Floats, share_ref: float, ax_ref: float) -> bool:
+    """The loads prove the accelerometer wrong (stuck, dead, off; project). Braking moves load
+    to the front axle in proportion to the specific force, at most :data:`TRANSFER_MAX` of the
+    total load per g, so the front share's move since the speed references (``share_ref``,
+    where ``ax`` read ``ax_ref`` [m/s^2]) proves at least ``G |move| / TRANSFER_MAX`` of change
+    in specific force; past the accelerometer's own change by :data:`TRANSFER_MARGIN`, the
+    accelerometer is contradicted. Without a reference yet (NaN) nothing is proved. The
+    caller holds the doubt until the next speed reference: after a lock a dead sensor's speed
+    stays high, every wheel seems to slide at no load transfer, and only a reference ends it."""
+    load = fz[0] + fz[1] + fz[2] + fz[3]
+    if load <= 0.0 or share_ref != share_ref:
+        return False
+    moved = G * ((fz[0] + fz[1]) / load - share_ref) / TRANSFER_MAX
+    seen = (ax - ax_ref) * c
+    return (moved if moved >= 0.0 else -moved) - (seen if seen >= 0.0 else -seen) > TRANSFER_MARGIN
 
 
 def _witness(
