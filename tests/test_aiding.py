@@ -227,7 +227,7 @@ def test_the_dry_lock_with_a_sound_accelerometer_keeps_its_torques():
     against ~0.8: a ceiling there is the sliding friction, not ice's)."""
     from torque_observer.sim import parse_scenario
 
-    tt, est, cap, truth = _observe(parse_scenario(DRY_LOCK, "dry-lock"), "accelerometer")
+    tt, est, _, truth = _observe(parse_scenario(DRY_LOCK, "dry-lock"), "accelerometer")
     tr = truth["time"]
     k = np.searchsorted(tr, tt).clip(0, len(tr) - 1)
     lock = (tt > 1.6) & (tt < 2.5)
