@@ -234,3 +234,19 @@ def test_the_dry_lock_with_a_sound_accelerometer_keeps_its_torques():
     true_fl = np.asarray(truth["torque_FL"], dtype=float)[k][lock]
     est_fl = np.array([e.torque[0] for e in est])[lock]
     assert float(np.median(np.abs(est_fl - true_fl) / np.abs(true_fl))) < 0.15
+
+
+def test_after_an_icy_release_the_fronts_read_the_truths_zero_torque():
+    """A wheel past the ceiling says nothing of the speed; with every wheel past it the chassis
+    row takes the accelerometer's speed. Without that its speed came out of the lock 0.22 m/s
+    low (lost in the lock's first 50 ms, before the ceiling), and once the fronts had spun up
+    after the release they read +74 N m for 0.4 s, the truth ~0 (brake released)."""
+    tt, est, _, truth = _observe("icy-road", "accelerometer")
+    tr = truth["time"]
+    k = np.searchsorted(tr, tt).clip(0, len(tr) - 1)
+    spun_up = (tt > 7.1) & (tt < 7.6)  # the fronts roll again, the rears still spin up
+    true_t = np.column_stack([np.asarray(truth[f"torque_{w}"], dtype=float)[k]
+                              for w in ("FL", "FR")])
+    assert np.abs(true_t[spun_up]).max() < 5.0
+    torque = np.array([e.torque[:2] for e in est])
+    assert float(np.abs(torque - true_t)[spun_up].mean()) < 35.0

@@ -33,7 +33,7 @@ from .aided import AidState, aided_step, grade_force, start
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
-from .drivetrain import NONE_FREE, free_rolling, speed_loop
+from .drivetrain import NONE_FREE, LoopStep, free_rolling, speed_loop
 from .hold import advance, hold
 from .params import Bool4, Floats, Params, VehicleParams
 from .smoother import Smoothed, raw_torques, smooth
@@ -121,6 +121,11 @@ def step(
         )
         gam = grade_force(p.aid, aid.gam)
         cap = aid.cap
+        if cap != math.inf and _flat(s.dfdv):
+            # every wheel was past the ceiling: none said anything of the speed, which was
+            # only the capped forces integrated; the filter's speed is the accelerometer's
+            loop = LoopStep(aid.vx, loop.t_init, True, loop.corr, loop.loop, loop.scale,
+                            loop.vref, loop.radius)
     share = loop.loop.bias / p.drivetrain.n_driven
     vx, forces, dfdvs = speed_step(
         m, s, h, loop, wr4, fz4, p.drivetrain.driven, share, scale, gam, cap
@@ -147,6 +152,11 @@ def step(
         loop.loop, ax, scale, aid, loop.radius,
     )
     return new, free
+
+
+def _flat(dfdv: Floats) -> bool:
+    """No wheel's law force changes with the speed (each past the friction ceiling)."""
+    return dfdv[0] == 0.0 and dfdv[1] == 0.0 and dfdv[2] == 0.0 and dfdv[3] == 0.0
 
 
 def _radii(
