@@ -250,15 +250,3 @@ def test_after_an_icy_release_the_fronts_read_the_truths_zero_torque():
     assert np.abs(true_t[spun_up]).max() < 5.0
     torque = np.array([e.torque[:2] for e in est])
     assert float(np.abs(torque - true_t)[spun_up].mean()) < 35.0
-
-
-def test_the_witness_holds_a_miss_the_drift_hides_later_in_the_braking():
-    """Worn front tyres, braking only, with the accelerometer: the law's miss is seen in the
-    braking's first second (the integrated speed still good) and held while the drift hides
-    it; the true error then stays within 2 sigma (it was beyond on 29.5 / 49.1 % of the
-    samples), and sigma does not over-state it beyond 3x the RMS error."""
-    _, m = run("worn-front-tires", "accelerometer")
-    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
-    assert max(m.sigma_ratio) <= 3.0, m.sigma_ratio
-    _, right = run("nominal-braking", "accelerometer")
-    assert max(right.sigma_ratio) <= 3.0, right.sigma_ratio

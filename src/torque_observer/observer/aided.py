@@ -48,10 +48,6 @@ STANDSTILL_NOISE: Final = 0.05
 FREE_LAG: Final = 0.05
 #: Time constant [s] of the law witness's share (:func:`_witness`).
 WITNESS_TIME: Final = 0.2
-#: A witness's share this large is held through a braking while the drift hides it
-#: (:func:`_witness`): beyond the calibrated law's shape error (~7 %), where a smaller one, held,
-#: over-stated sigma on nominal braking (rear 2.4 -> 3.8 times the RMS error).
-HOLD_SHARE: Final = 0.1
 #: The most g sin(grade) can be [m/s^2] (a 60 % grade).
 GAM_MAX: Final = 0.5 * G
 #: A lock proves a low friction peak when the measured total is below this share of the
@@ -197,9 +193,8 @@ def aided_step(
                 a11 * (a21 * pvv + pvg) + kv * kg * rv,
                 a21 * a21 * pvv + 2.0 * a21 * pvg + pgg + kg * kg * rv,
             )
-            w = _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap, share)
-            if w >= 0.0:
-                share += h / (WITNESS_TIME + h) * (w - share)
+            share += h / (WITNESS_TIME + h) * (
+                _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg, cap) - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, share_ref, ax_ref, doubt)
 
@@ -271,18 +266,12 @@ def _contradicted(ax: float, c: float, fz: Floats, share_ref: float, ax_ref: flo
 
 def _witness(
     m: VehicleParams, a: AidParams, ax: float, c: float, v_kin: float, wr: Floats, fz: Floats,
-    scale: Floats, age: float, pgg: float, cap: float, held: float,
+    scale: Floats, age: float, pgg: float, cap: float,
 ) -> float:
     """How far the law's forces at the speed of the accelerometer alone (``v_kin``, integrated
     since the last reference ``age`` [s] ago) miss the measured total, as a share of the forces,
     beyond what the accelerometer's noise and the grade's uncertainty ``pgg`` allow. The
-    filter's own speed cannot say it: the force balance pulls it onto the law.
-
-    -1 (no reading) when the miss is below the share ``held`` so far (at least
-    :data:`HOLD_SHARE`) but the allowance is beyond it: the drift since the reference then
-    hides a miss of that size, and a law that missed early in a braking, while the integrated
-    speed was good, has not become right (worn tyres: 20 % in the first second; the allowance
-    grew past it by 2.8 s, the error stayed)."""
+    filter's own speed cannot say it: the force balance pulls it onto the law."""
     av = v_kin if v_kin >= 0.0 else -v_kin
     if av <= a.min_speed:
         return 0.0
@@ -294,8 +283,7 @@ def _witness(
     sv = math.sqrt(pgg) * age + a.reference_noise
     noise = m.mass * a.accel_noise + (dtotal if dtotal >= 0.0 else -dtotal) * sv
     e = (r if r >= 0.0 else -r) - 2.0 * noise
-    share = e / spread if e > 0.0 else 0.0
-    return -1.0 if held >= HOLD_SHARE and share < held and 2.0 * noise > held * spread else share
+    return e / spread if e > 0.0 else 0.0
 
 
 def grade_force(a: AidParams, gam: float) -> float:
