@@ -111,12 +111,15 @@ def confidence(
     # the ceiling is as good as the measured force: the accelerometer's noise and what is left
     # of its offset, in friction, relative to the ceiling
     cap = math.inf if s.aid is None else s.aid.cap
+    # the wheel loads contradict the accelerometer (:func:`.aided._contradicted`): the aided
+    # speed, and the law's forces at it, may be anything: each force is as uncertain as itself
+    doubt = False if s.aid is None else s.aid.doubt
     s_cap = 0.0
     if cap != math.inf:
         e_mu = (p.aid.accel_noise + c_.offset_share * p.aid.offset_sigma) / G
         s_cap = e_mu / cap if e_mu < cap else 1.0
     mismatch = (moved > c_.mismatch_share or share > c_.mismatch_share
-                or witness > c_.mismatch_share or cap != math.inf)
+                or witness > c_.mismatch_share or cap != math.inf or doubt)
     sg = _grade_sigma(p, s)
     spread = 0.0
     for i in range(4):
@@ -128,6 +131,8 @@ def confidence(
         s_law = c_.law_error + share + s_cap
         if axle != driven_axle:
             s_law += moved
+        if doubt:
+            s_law += 1.0
         var = ms[0] if axle == 0 else ms[1]
         # the force the accelerometer says the law misses may sit on either axle (the brake
         # split is unknown): all of it on this axle, half per wheel, is the 2-sigma case
