@@ -151,7 +151,7 @@ def damaged(messages, every: int = 37):
 @pytest.mark.skipif(not COMPILED, reason="pure install: nothing compiled to compare with")
 def test_compiled_and_pure_replay_the_same_frames():
     """The daemon's per-frame modules (``DAEMON``: E2E check, plausibility, sample-and-hold,
-    sample clock, sample grid) compiled and pure, driven by the same Core: the same output
+    sample clock, sample grid, input decode, the Core) compiled and pure: the same output
     bytes, ticks and drop counts on traffic that takes their fault paths too."""
     from torque_observer.config import load_config as load
     from torque_observer.inject import generate
@@ -172,6 +172,8 @@ def test_compiled_and_pure_replay_the_same_frames():
                      (s.e2e_errors, s.range_errors, s.dlc_errors, tuple(s.rejects)))
     assert is_compiled(MODULES["torque_observer.inputs"]) or not EXPECT_COMPILED
     assert not is_compiled(load_pure("inputs"))
+    assert is_compiled(MODULES["torque_observer.runtime"]) or not EXPECT_COMPILED
+    assert not is_compiled(load_pure("runtime"))
     frames, ticks, _, drops = got["installed"]
     assert len(frames) >= 5 * ticks > 0
     assert drops[0] > 0 and sum(drops[3]) > 0  # the fault paths ran

@@ -32,6 +32,7 @@ from e2e.p02 import e2e_p02_protect as _p02_protect
 from . import e2e
 from .canconfig import ALL_ONES, PROJECT_DBC, WHEELS, InputConfig
 from .config import Config
+from .decoding import FastDecode
 from .errors import ConfigError, DbcError, Drop, FrameError, KeyPath
 from .files import DataFrame
 from .plausibility import MAX_ACCELERATION, G, RawCheck, Reject, invalid_raw
@@ -431,11 +432,10 @@ class InputSpec:
     #: nothing else tells that frame from a real one, and a 1-bit flag in it reads "on"
     sna_frame: bool = False
 
-    #: per signal, when no configured signal is a float or multiplexed: (big-endian, shift,
-    #: mask, sign bit, scale, offset, SNA mask, SNA all-ones pattern or -1, SNA raw values,
-    #: lo, hi): what :meth:`decode` needs for a good frame, in one tuple
-    _plan: tuple[tuple[Any, ...], ...] | None = field(default=None, init=False, repr=False,
-                                                      compare=False)
+    #: when no configured signal is a float or multiplexed: what :meth:`decode` reads a good
+    #: frame with, in compiled code (per signal: big-endian, shift, mask, sign bit, scale,
+    #: offset, SNA mask, SNA all-ones pattern or -1, SNA raw values, lo, hi)
+    fast: FastDecode | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         codec = self.codec
@@ -448,7 +448,9 @@ class InputSpec:
             bad = frozenset() if check is None else check.invalid
             plan.append((f.big, f.shift, f.mask, f.sign, f.scale, f.offset, cm, ones, bad,
                          lo, hi))
-        object.__setattr__(self, "_plan", tuple(plan))
+        object.__setattr__(self, "fast", FastDecode(
+            tuple(plan), int(self.message.length), float(self.factor), float(self.bound),
+            self.e2e_ids, self.sna_frame, codec.has_big))
 
     @property
     def frame_id(self) -> int:
@@ -457,32 +459,12 @@ class InputSpec:
     def decode(self, data: bytes | bytearray) -> tuple[float, ...]:
         """SI values of the configured signals, or :class:`FrameError`.
 
-        A good frame of plain integer signals is read in one pass over :attr:`_plan`; anything
+        A good frame of plain integer signals is read in one pass by :attr:`fast`; anything
         else (a frame to refuse, floats, multiplexers) takes :meth:`_decode_checked`, which
         says why in the order of its checks."""
-        plan = self._plan
-        if plan is None or len(data) != self.message.length or (
-                self.sna_frame and data.count(0xFF) == len(data)):
-            return self._decode_checked(data)
-        if self.e2e_ids is not None and not e2e.check_crc(data, self.e2e_ids):
-            return self._decode_checked(data)
-        le = int.from_bytes(data, "little")
-        be = int.from_bytes(data, "big") if self.codec is not None and self.codec.has_big \
-            else 0
-        factor, bound = self.factor, self.bound
-        out = []
-        for big, shift, mask, sign, scale, offset, cm, ones, bad, lo, hi in plan:
-            raw = ((be if big else le) >> shift) & mask
-            if cm and ((raw & cm) == ones or (raw & cm) in bad):
-                return self._decode_checked(data)
-            if raw & sign:
-                raw -= sign << 1
-            v = float(raw * scale + offset)
-            si = v * factor
-            if not (lo <= v <= hi and v - v == 0.0 and abs(si) <= bound):
-                return self._decode_checked(data)
-            out.append(si)
-        return tuple(out)
+        fast = self.fast
+        values = None if fast is None else fast(data)
+        return self._decode_checked(data) if values is None else values
 
     def _decode_checked(self, data: bytes | bytearray) -> tuple[float, ...]:
         """:meth:`decode` with every check in order: length, E2E CRC, an all-0xFF frame, each

@@ -29,14 +29,18 @@ OBSERVER = (
     "torque_observer.observer.smoother",
     "torque_observer.observer.core",
 )
-#: The daemon's per-frame and per-tick state that ``runtime.Core`` drives on every input frame
-#: and tick (docs/daemon.md, "Replay speed"): the E2E counter and CRC check, the plausibility
-#: checks, the inputs' sample-and-hold, sample clock, cycle monitor and sample grid. Pure logic
-#: with every time an argument (no bus, no clock); compiled with the observer in one group.
+#: The daemon's per-frame and per-tick code (docs/daemon.md, "Replay speed"): the E2E counter
+#: and CRC check, an input frame's decode (its good case), the plausibility checks, the inputs'
+#: sample-and-hold, sample clock, cycle monitor and sample grid (pure logic with every time an
+#: argument), and the ``runtime.Core`` that drives them on every input frame and tick (with
+#: the live loop around it). Compiled with the observer in one group, so the ``Core``'s calls
+#: into the observer and the input checks are native calls.
 DAEMON = (
     "torque_observer.e2e",
+    "torque_observer.decoding",
     "torque_observer.plausibility",
     "torque_observer.inputs",
+    "torque_observer.runtime",
 )
 #: Every compiled module: one mypyc group, so calls between them stay native.
 GROUP = OBSERVER + DAEMON

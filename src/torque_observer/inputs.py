@@ -30,6 +30,8 @@ class InputState:
         self.arrival: float | None = None  #: [s] on the arrival clock
         self.accepted = 0
         self.counter = CounterCheck(spec.e2e_max_delta) if spec.e2e_ids is not None else None
+        #: the spec's compiled reader of a good frame (None: every frame takes its checks)
+        self._fast = spec.fast
 
     def reset(self) -> None:
         """Forget the held values (replay after a jump of the log's clock)."""
@@ -49,7 +51,10 @@ class InputState:
         """Decode and check a frame (DLC, SNA, range, E2E CRC and counter); raises
         :class:`FrameError`. Nothing is held yet: the sample's plausibility decides
         (:meth:`hold`)."""
-        values = self.spec.decode(data)
+        fast = self._fast
+        values = None if fast is None else fast(data)
+        if values is None:  # not a good frame of plain integer signals: the checked path
+            values = self.spec.decode(data)
         if self.counter is not None:
             counter = counter_of(data)
             if not self.fresh(arrival):

@@ -14,25 +14,12 @@ from torque_observer.runtime import Core
 from .helpers import braking_frames, config
 
 
-class Recorder:
-    """Stands in for the observer: remembers every sample, delegates the work."""
-
-    def __init__(self, inner):
-        self.inner = inner
-        self.samples = []
-
-    def update(self, t, omega, load, brake=None, ax=None):
-        self.samples.append((float(t), tuple(omega), tuple(load)))
-        return self.inner.update(t, omega, load, brake, ax)
-
-    def reset(self):
-        self.inner.reset()
-
-
 def fed(frames, cfg):
-    """The observer's samples when ``frames`` arrive at their stamps, ticking as replay does."""
+    """The observer's samples when ``frames`` arrive at their stamps, ticking as replay does
+    (the Core's ``on_sample`` sees each sample the observer is fed, as it is fed)."""
     core = Core(cfg, resolve(cfg))
-    rec = core.observer = Recorder(core.observer)
+    samples = []
+    core.on_sample = lambda s: samples.append((float(s.t), tuple(s.omega), tuple(s.load)))
     tick = 0.001
     for m in frames:
         while tick <= m.timestamp:
@@ -40,7 +27,7 @@ def fed(frames, cfg):
             tick += 0.01
         core.on_frame(m, m.timestamp)
     core.tick(tick)
-    return rec.samples, core
+    return samples, core
 
 
 def stalled(frames, start, stall, every):
