@@ -44,6 +44,7 @@ from .model import (
     friction_array,
     loaded_radius,
     radii_array,
+    reading_lag,
     rolling_moment_array,
     slip_array,
 )
@@ -204,11 +205,23 @@ def check_trust(result: Fit, quality: LogQuality | None = None) -> None:
                                f"another run?)")
 
 
+def reading_lags(cfg: Config, omega: np.ndarray) -> np.ndarray:
+    """``(n,)`` [s] how long before its time stamp each wheel-speed sample (``omega`` (n, 4)
+    [rad/s]) was the wheels' speed, by ``observer.wheel_speed_timing`` (the observer's own
+    :func:`~torque_observer.model.reading_lag` at the wheels' mean speed; zeros by default)."""
+    o = cfg.observer
+    mean = np.abs(np.asarray(omega, dtype=float)).mean(axis=1)
+    return np.array([reading_lag(float(w), o.wheel_speed_latency, o.wheel_speed_window,
+                                 o.wheel_speed_teeth) for w in mean])
+
+
 def samples_from(
     t: np.ndarray, omega: np.ndarray, load: np.ndarray, truth: Mapping[str, np.ndarray],
-    time_offset: float = 0.0,
+    time_offset: float = 0.0, lag: np.ndarray | None = None,
 ) -> Samples:
-    """Pair measured samples with the torque table (interpolated at ``t - time_offset``)."""
+    """Pair measured samples with the torque table (interpolated at ``t - time_offset``, less
+    each sample's ``lag`` [s] (:func:`reading_lags`) when given: a reading then meets the speed
+    and torques of the time it describes, as the observer's published speed does)."""
     tt = np.asarray(truth["time"], dtype=float)
     inside = float(np.mean((t - time_offset >= tt.min()) & (t - time_offset <= tt.max())))
     if inside < MIN_TRUTH_COVER:
@@ -216,8 +229,9 @@ def samples_from(
             f"the truth covers {100 * inside:.0f} % of the log's samples (t {tt.min():.2f}-"
             f"{tt.max():.2f} s; the log {float(t[0]):.2f}-{float(t[-1]):.2f} s): not the same run?")
     tq_tab = np.column_stack([np.asarray(truth[f"torque_{w}"], dtype=float) for w in WHEELS])
-    tq = np.column_stack([np.interp(t - time_offset, tt, tq_tab[:, i]) for i in range(4)])
-    vx = np.interp(t - time_offset, tt, np.asarray(truth["vx"], dtype=float))
+    at = t - time_offset if lag is None else t - time_offset - lag
+    tq = np.column_stack([np.interp(at, tt, tq_tab[:, i]) for i in range(4)])
+    vx = np.interp(at, tt, np.asarray(truth["vx"], dtype=float))
     return Samples(t=np.asarray(t, dtype=float), omega=np.asarray(omega, dtype=float),
                    load=np.asarray(load, dtype=float), torque=tq, vx=vx,
                    truth_t=tt + time_offset, truth_torque=tq_tab)

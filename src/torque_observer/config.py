@@ -124,6 +124,13 @@ class ObserverConfig:
     #: [s] time constant of the friction ceiling a wheel lock proves with the accelerometer
     #: (docs/design.md s.7); 0: off
     lock_time: float = 0.1
+    #: the wheel-speed readings' lag behind their frames' timestamps, from the ABS unit's spec
+    #: (``observer.wheel_speed_timing``: latency [s], averaging window [s], tone-wheel teeth;
+    #: docs/design.md s.7): the published speed is moved over it, and ``calibrate`` pairs each
+    #: reading with the reference at the time it describes. All 0: no lag (as before)
+    wheel_speed_latency: float = 0.0
+    wheel_speed_window: float = 0.0
+    wheel_speed_teeth: int = 0
 
 
 @dataclass(frozen=True)
@@ -193,7 +200,7 @@ class Config:
         """The observer's parameters (``Observer(config)`` calls this; the observer package
         imports no configuration code)."""
         from .observer import DrivetrainParams, Params, SmootherParams, VehicleParams
-        from .observer.params import AidParams, settle_time
+        from .observer.params import AidParams, WheelTiming, settle_time
 
         v, o, tires = self.vehicle, self.observer, self.tire.per_wheel
         d = v.driven
@@ -235,6 +242,8 @@ class Config:
                 lock_time=o.lock_time,
             ),
             smoother=SmootherParams(time_constant=o.smoothing, band=o.smoothing_band),
+            wheel_timing=WheelTiming(latency=o.wheel_speed_latency, window=o.wheel_speed_window,
+                                     teeth=o.wheel_speed_teeth),
             low_speed=o.low_speed,
             max_gap=o.max_gap,
             settle_time=settle_time(o.theta, o.speed_feedback, sum(d)),
@@ -305,6 +314,20 @@ def _read_tire(r: Reader) -> TireConfig:
     return TireConfig(front=law, rear=law, surface=surface)
 
 
+def _read_wheel_speed_timing(r: Reader) -> dict[str, Any]:
+    """``observer.wheel_speed_timing``: ``latency`` and ``window`` [s] within 0-0.1 s (a reading
+    older than that is no speed for a 100 Hz observer), ``teeth`` 0-1000 (0: the tooth period
+    left out)."""
+    d = ObserverConfig()
+    out = {
+        "wheel_speed_latency": r.number("latency", d.wheel_speed_latency, ge=0, le=0.1),
+        "wheel_speed_window": r.number("window", d.wheel_speed_window, ge=0, le=0.1),
+        "wheel_speed_teeth": r.integer("teeth", d.wheel_speed_teeth, ge=0, le=1000),
+    }
+    r.finish()
+    return out
+
+
 def _read_observer(r: Reader) -> ObserverConfig:
     d = ObserverConfig()
     o = ObserverConfig(
@@ -331,6 +354,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
         accel_noise=r.number("accel_noise", d.accel_noise, gt=0, le=5),
         grade_rate=r.number("grade_rate", d.grade_rate, ge=0, le=10),
         lock_time=r.number("lock_time", d.lock_time, ge=0, le=3600),
+        **_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
     )
     top = min(o.theta / 5.0, 0.2 * o.rate_hz)
     if o.speed_feedback > top:

@@ -230,6 +230,33 @@ def slip_array(
     return (omega * rr - vx[:, None]) / np.maximum(np.abs(vx), v_floor)[:, None]
 
 
+#: The longest lag [s] :func:`reading_lag` gives: below ~2 rad/s a 48-tooth wheel's period is
+#: longer, and the reading is the decaying estimate of a wheel near standstill, not a lagged mean.
+READING_LAG_MAX: Final = 0.05
+
+
+def reading_lag(omega: float, latency: float, window: float, teeth: int) -> float:
+    """How long [s] before its frame's timestamp a tone-wheel speed reading ``omega`` [rad/s]
+    was the wheel's speed (docs/design.md s.7, "The wheel speeds' lag").
+
+    An ABS unit divides the angle of the edges inside the last ``window`` [s] by the time
+    between the first and the last of them, at least one tooth period ``P = 2 pi / (teeth
+    |omega|)``; the frame goes out ``latency`` [s] after the sample. For a wheel turning at a
+    steady rate, averaged over where the sample falls between two edges, the reading is the
+    speed at the middle of its span, which lies ``window / 2`` before the sample while
+    ``P <= window / 2`` and ``P`` before it when the window holds fewer than two periods. So
+    the lag is ``latency + max(window / 2, P)``, at most :data:`READING_LAG_MAX` beyond the
+    latency; ``teeth`` 0 leaves the tooth period out, and all three 0 (the default) give 0.
+    """
+    lag = 0.5 * window
+    if teeth > 0:
+        w = omega if omega >= 0.0 else -omega
+        period = READING_LAG_MAX if w <= 0.0 else 2.0 * math.pi / (teeth * w)
+        if period > lag:
+            lag = period if period < READING_LAG_MAX else READING_LAG_MAX
+    return latency + lag
+
+
 def aero_drag(vx: float, drag_area: float, air_density: float) -> float:
     """Aerodynamic drag ``0.5 rho CdA vx |vx|`` [N], positive when moving forward."""
     return 0.5 * air_density * drag_area * vx * abs(vx)

@@ -92,6 +92,17 @@ class Reader:
             self.error(name, f"must be <= {le:g}, got {v:g}")
         return v
 
+    def integer(self, name: str, default: Any = _MISSING, *, ge: int = 0, le: int) -> int:
+        """A whole number within ``ge..le`` (``ge`` is returned after an error)."""
+        value = self.raw(name, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.error(name, f"must be a whole number, got {value!r}")
+            return ge
+        if not ge <= value <= le:
+            self.error(name, f"must be within {ge}..{le}, got {value}")
+            return ge
+        return value
+
     def numbers4(self, name: str, default: Any = _MISSING, **bounds: float) -> tuple[float, ...]:
         """One number for all four wheels, or a list of four (FL, FR, RL, RR)."""
         value = self.raw(name, default)

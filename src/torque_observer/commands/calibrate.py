@@ -83,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
         plot_open_loop,
         read_log_inputs,
         read_truth_csv,
+        reading_lags,
         recommend_tuning,
         samples_from,
     )
@@ -105,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     quality = LogQuality()
     t, omega, load = read_log_inputs(cfg, args.log, quality)
     truth = read_truth_csv(args.truth)
-    s = samples_from(t, omega, load, truth)
+    s = samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega))
     res = fit(s, cfg, fit_radius=args.radius, fit_factor=args.radius_factor,
               min_speed=args.min_speed,
               prior_weight=args.prior_weight)

@@ -28,14 +28,14 @@ import math
 from collections.abc import Sequence
 from typing import Protocol, SupportsFloat
 
-from ..model import loaded_radius, rolling_moment, rolling_radius
+from ..model import loaded_radius, reading_lag, rolling_moment, rolling_radius
 from .aided import AidState, aided_step, grade_force, start
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
 from .drivetrain import NONE_FREE, LoopStep, free_rolling, speed_loop
 from .hold import advance, hold
-from .params import Bool4, Floats, Params, VehicleParams
+from .params import Bool4, Floats, Params, VehicleParams, WheelTiming
 from .smoother import Smoothed, raw_torques, smooth
 from .state import Estimate, State
 
@@ -222,6 +222,9 @@ def output(
     aid = s.aid
     speed = s.vx if aid is None else aid.vx
     grade = 0.0 if aid is None else grade_force(p.aid, aid)
+    timing = p.wheel_timing
+    if timing.active:
+        speed += _reading_lag(timing, s.omega) * _speed_rate(p, s, accel)
     scale: Floats = s.scale
     radius: Floats = s.radius
     return Estimate(
@@ -229,6 +232,26 @@ def output(
         is_degraded(p, s), reset, resets, free, accel, sigma, (scale[0], scale[1]), grade,
         mismatch, aid is not None, (radius[0], radius[1]),
     )
+
+
+def _reading_lag(timing: WheelTiming, omega: Floats) -> float:
+    """The wheel-speed readings' lag [s] behind the sample's time at their mean speed."""
+    w = 0.0
+    for i in range(4):
+        o: float = omega[i]
+        w += o if o >= 0.0 else -o
+    return reading_lag(0.25 * w, timing.latency, timing.window, timing.teeth)
+
+
+def _speed_rate(p: Params, s: State, accel: float) -> float:
+    """``dvx/dt`` [m/s^2] to move the speed over the readings' lag: with the accelerometer the
+    aided filter's kinematics (its ``ax`` less the offset, pitch, grade), else the model's
+    ``accel`` (the law's forces less drag over the mass)."""
+    aid = s.aid
+    ax = s.ax
+    if aid is None or ax is None:
+        return accel
+    return (ax - p.aid.offset) / (1.0 + p.vehicle.pitch_gain) - aid.gam - aid.off
 
 
 def is_degraded(p: Params, s: State) -> bool:

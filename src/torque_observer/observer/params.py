@@ -112,6 +112,22 @@ class ConfidenceParams:
 
 
 @dataclass(frozen=True)
+class WheelTiming:
+    """How the wheel-speed readings lag their frames' timestamps (the ABS unit's spec;
+    :func:`torque_observer.model.reading_lag`): the published speed is moved over that lag with
+    the speed's own rate of change (:func:`.core.output`). All 0 (the default): not moved."""
+
+    latency: float = 0.0  #: [s] from the reading's sample to its frame's timestamp
+    window: float = 0.0  #: [s] the edges inside this window before the sample are averaged
+    teeth: int = 0  #: teeth of the tone wheel (0: the tooth period left out)
+
+    @property
+    def active(self) -> bool:
+        """Is there a lag to move the published speed over?"""
+        return self.latency > 0.0 or self.window > 0.0 or self.teeth > 0
+
+
+@dataclass(frozen=True)
 class Params:
     """Everything the step needs. ``theta`` [1/s] is the seed's high gain (eqs. 10/11)."""
 
@@ -124,6 +140,7 @@ class Params:
     settle_time: float  #: [s] flagged degraded for this long after an initialisation
     aid: AidParams = AidParams()
     confidence: ConfidenceParams = ConfidenceParams()
+    wheel_timing: WheelTiming = WheelTiming()
 
 
 def settle_time(theta: float, speed_feedback: float, n_driven: int) -> float:
