@@ -95,8 +95,10 @@ def main() -> int:
                     help="also time the sources as plain Python (after the installed modules)")
     ap.add_argument("--no-plain", action="store_true",
                     help="with --accel: time only the updates with the accelerometer")
+    ap.add_argument("--overlay", action="append", default=[],
+                    help="observer-config overlay YAML on config/default.yaml (repeatable)")
     args = ap.parse_args()
-    base = load_config(DEFAULT_CONFIG)
+    base = load_config(DEFAULT_CONFIG, args.overlay)
     data = samples(args.n)
     compiled = all(is_compiled(sys.modules[m]) for m in GROUP if m in sys.modules)
     runs = [("compiled (mypyc)" if compiled else "pure Python", installed.Observer)]

@@ -12,7 +12,9 @@ to read its internal speeds (the chassis row's and the aided filter's) at each s
 Reports, each against the truth: the torque MAE and the speed error with the tone wheel as it
 is, without its pitch error, and with an ideal wheel-speed sensor (the DBC's 0.03 rad/s
 quantisation only); for the tone wheel as it is, each phase's share of the MAE, its bias and
-speed error, the wheel-speed readings' lag, the chassis row's and the filter's speed; the
+speed error, the wheel-speed readings' lag (against the truth at their time stamp, and at the
+time ``observer.wheel_speed_timing`` says they describe), the chassis row's and the filter's
+speed (both on the readings' time base: the published speed is moved over the lag); the
 calibrated law's forces at the true speed and wheel speeds against the truth's; the speed the
 accelerometer alone gives from the last free-rolling reference, with the configured pitch gain
 and with the one the truth shows.
@@ -30,7 +32,7 @@ from torque_observer import evaluate as ev
 from torque_observer.codec import dbc_path, decode_estimates, load_dbc
 from torque_observer.inject import generate
 from torque_observer.metrics import established_mask, scored_mask
-from torque_observer.model import G, friction, loaded_radius, rolling_radius
+from torque_observer.model import G, friction, loaded_radius, reading_lag, rolling_radius
 from torque_observer.observer import Observer
 from torque_observer.replay import run_replay
 from torque_observer.sim import load_scenario
@@ -84,7 +86,9 @@ def main(argv: list[str] | None = None) -> None:
             tree = ev.merge_tree(tree, yaml.safe_load(f) or {})
     cfg = ev.make_config(tree, src)
     m = cfg.observer_params().vehicle
-    print(f"{SCENARIO}, overlays {a.overlay or '-'}; pitch gain {m.pitch_gain:.4f}\n")
+    wt = cfg.observer_params().wheel_timing
+    print(f"{SCENARIO}, overlays {a.overlay or '-'}; pitch gain {m.pitch_gain:.4f}; wheel-speed "
+          f"timing: latency {wt.latency:g} s, window {wt.window:g} s, teeth {wt.teeth}\n")
     print("| wheel-speed sensor | torque MAE established, % of peak (FL FR RL RR) | "
           "the same above 6 m/s only | speed error max [m/s] (at t, true speed) |")
     print("|---|---|---|---|")
@@ -103,20 +107,25 @@ def main(argv: list[str] | None = None) -> None:
         if first is None:
             first = (r, rows, peak, est, sc)
     r, rows, peak, est, sc = first
-    report_phases(r, rows, peak, est, sc)
+    report_phases(r, rows, peak, est, sc, wt)
     report_law(r, m)
     report_true_speed(r, rows, m)
     report_kinematics(r, rows, m)
 
 
-def report_phases(r, rows, peak, est, sc) -> None:
-    """Per phase: its share of the MAE, the bias, the speed errors and the readings' lag."""
+def report_phases(r, rows, peak, est, sc, wt) -> None:
+    """Per phase: its share of the MAE, the bias, the speed errors and the readings' lag, also
+    against the truth at the time the configured wheel-speed timing ``wt`` says they describe."""
     tt = r.truth["time"]
     ts = rows[:, 0]
     vx = np.interp(ts, tt, r.truth["vx"])
     rr = np.column_stack([np.interp(ts, tt, r.truth[f"rolling_radius_{w}"]) for w in ev.WHEELS])
     om = np.column_stack([np.interp(ts, tt, r.truth[f"omega_{w}"]) for w in ev.WHEELS])
     lag = ((rows[:, 4:8] - om) * rr).mean(axis=1)  # the readings' surface-speed error [m/s]
+    at = ts - np.array([reading_lag(float(w), wt.latency, wt.window, wt.teeth)
+                        for w in np.abs(rows[:, 4:8]).mean(axis=1)])
+    om_at = np.column_stack([np.interp(at, tt, r.truth[f"omega_{w}"]) for w in ev.WHEELS])
+    lag_at = ((rows[:, 4:8] - om_at) * rr).mean(axis=1)
     e = r.torque - r.ref_torque
     sp = r.speed - r.ref_speed
     n = int(est.sum())
@@ -125,8 +134,8 @@ def report_phases(r, rows, peak, est, sc) -> None:
           "ones for the speed; internal speeds at the observer's samples):\n")
     print("| phase | samples | share of the MAE, % of peak (FL FR RL RR) | bias [N m] | "
           "speed error mean / max [m/s] | readings' surface-speed error [m/s] | "
-          "chassis row - truth [m/s] | filter - truth [m/s] |")
-    print("|---|---|---|---|---|---|---|---|")
+          "the same at t - lag [m/s] | chassis row - truth [m/s] | filter - truth [m/s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, a, b in PHASES:
         m = est & (r.t >= a) & (r.t < b)
         ms = sc & (r.t >= a) & (r.t < b)
@@ -137,6 +146,7 @@ def report_phases(r, rows, peak, est, sc) -> None:
         bias = " ".join(f"{e[m, w].mean():+.1f}" if m.any() else "-" for w in range(4))
         print(f"| {name} ({a}-{min(b, t_hi):.1f} s) | {int(m.sum())} | {share} | {bias} | "
               f"{sp[ms].mean():+.3f} / {np.abs(sp[ms]).max():.3f} | {lag[mi].mean():+.3f} | "
+              f"{lag_at[mi].mean():+.3f} | "
               f"{(rows[mi, 1] - vx[mi]).mean():+.3f} | {(rows[mi, 2] - vx[mi]).mean():+.3f} |")
     mi = (ts >= t_lo) & (ts <= t_hi)
     d = rows[mi, 2] - rows[mi, 1]
