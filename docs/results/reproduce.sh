@@ -73,6 +73,16 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 { printf '# Nominal braking with the accelerometer: the error budget (2026-12-17)\n\n```sh\npython docs/results/nominal_budget.py --overlay docs/results/config/calibrated.yaml --overlay docs/results/config/tuning.yaml --overlay docs/results/config/accelerometer.yaml\n```\n\n'
   python $R/nominal_budget.py --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml; } > $R/profiles/nominal-braking-budget.md
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/no-lock.yaml --overlay $R/config/pitch-gradient-2.5.yaml -o build/aiding-pitch-2.5 --no-plots
+#     the wheel speeds' lag (docs/results.md "The wheel speeds' lag"): the law calibrated with the
+#     sensor's timing, its budget, and the aiding runs with both (to build/)
+torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor --overlay $R/config/wheel-speed-lag.yaml -o $R/config/calibrated-lag.yaml
+{ printf '# Nominal braking with the wheel-speed lag aligned (2026-12-17)\n\n```sh\npython docs/results/nominal_budget.py --overlay docs/results/config/calibrated-lag.yaml --overlay docs/results/config/tuning.yaml --overlay docs/results/config/accelerometer.yaml --overlay docs/results/config/wheel-speed-lag.yaml\n```\n\n'
+  python $R/nominal_budget.py --overlay $R/config/calibrated-lag.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/wheel-speed-lag.yaml; } > $R/profiles/nominal-braking-budget-lag.md
+LAG="--overlay $R/config/calibrated-lag.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml"
+torque-observer evaluate --no-match-surface $LAG --overlay $R/config/no-lock.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/accel --no-plots
+torque-observer evaluate --no-match-surface $LAG --overlay $R/config/friction.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/lock --no-plots
+torque-observer evaluate uphill-stop icy-road --no-match-surface $LAG --overlay $R/config/offset-uphill.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/offset-up --no-plots
+torque-observer evaluate downhill-stop --no-match-surface $LAG --overlay $R/config/offset-downhill.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/offset-down --no-plots
 #     the accelerometer's offset against the grade: the 8 % stops with a calibrated offset
 torque-observer evaluate uphill-stop icy-road --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/offset-uphill.yaml -o $R/aiding/offset-up --no-plots
 torque-observer evaluate downhill-stop --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/offset-downhill.yaml -o $R/aiding/offset-down --no-plots
