@@ -90,3 +90,26 @@ def test_nominal_braking_speed_meets_its_target_once_the_lag_is_aligned():
     aligned = compute_metrics(run_scenario("nominal-braking", parse_config(tree, str(CAR))))
     assert plain.speed_max > 0.045, plain.speed_max
     assert aligned.speed_max <= 0.03, aligned.speed_max
+
+
+def test_the_published_speed_is_moved_over_the_lag_and_nothing_else():
+    """Without the accelerometer the speed moves by the lag at the wheels' mean speed times the
+    law's acceleration; the torques and the observer's own state do not move."""
+    import dataclasses
+
+    from torque_observer.observer import Observer
+    from torque_observer.observer.params import WheelTiming
+
+    p = load_config(DEFAULT_CONFIG).observer_params()
+    timing = WheelTiming(latency=0.001, window=0.005, teeth=48)
+    plain, lagged = Observer(p), Observer(dataclasses.replace(p, wheel_timing=timing))
+    r = 0.30
+    for k in range(200):
+        t = 0.01 * k
+        v = 20.0 - 6.0 * max(t - 0.5, 0.0)
+        om = [v / r * (0.97 if t > 0.5 else 1.0)] * 4
+        a, b = plain.update(t, om, [3500.0] * 4), lagged.update(t, om, [3500.0] * 4)
+        assert b.torque == a.torque
+        lag = reading_lag(sum(om) / 4, 0.001, 0.005, 48)
+        assert b.speed == pytest.approx(a.speed + lag * a.accel, abs=1e-12)
+    assert a.accel < -3.0  # braking: the published speed is moved down
