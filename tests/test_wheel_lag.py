@@ -10,7 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from torque_observer.config import DEFAULT_CONFIG, load_config, parse_config, read_yaml
+from torque_observer.config import (
+    DEFAULT_CONFIG,
+    load_config,
+    parse_config,
+    read_yaml,
+    to_dict,
+)
 from torque_observer.errors import ConfigError
 from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
@@ -59,6 +65,12 @@ def test_the_timing_is_read_and_defaults_to_none():
     p = parse_config(tree_with({"latency": 0.001, "window": 0.005, "teeth": 48}),
                      "t.yaml").observer_params().wheel_timing
     assert (p.latency, p.window, p.teeth) == (0.001, 0.005, 48) and p.active
+    # check-config's print has the same shape and loads back to the same configuration
+    cfg = parse_config(tree_with({"latency": 0.001, "window": 0.005, "teeth": 48}), "t.yaml")
+    printed = to_dict(cfg)
+    assert printed["observer"]["wheel_speed_timing"] == {"latency": 0.001, "window": 0.005,
+                                                         "teeth": 48}
+    assert parse_config(printed, "t.yaml").observer == cfg.observer
 
 
 def test_bad_timing_values_name_their_key():

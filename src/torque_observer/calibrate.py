@@ -209,10 +209,9 @@ def reading_lags(cfg: Config, omega: np.ndarray) -> np.ndarray:
     """``(n,)`` [s] how long before its time stamp each wheel-speed sample (``omega`` (n, 4)
     [rad/s]) was the wheels' speed, by ``observer.wheel_speed_timing`` (the observer's own
     :func:`~torque_observer.model.reading_lag` at the wheels' mean speed; zeros by default)."""
-    o = cfg.observer
+    o = cfg.observer.wheel_speed_timing
     mean = np.abs(np.asarray(omega, dtype=float)).mean(axis=1)
-    return np.array([reading_lag(float(w), o.wheel_speed_latency, o.wheel_speed_window,
-                                 o.wheel_speed_teeth) for w in mean])
+    return np.array([reading_lag(float(w), o.latency, o.window, o.teeth) for w in mean])
 
 
 def samples_from(

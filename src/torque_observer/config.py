@@ -91,6 +91,18 @@ class TireConfig:
 
 
 @dataclass(frozen=True)
+class WheelSpeedTiming:
+    """``observer.wheel_speed_timing``: the wheel-speed readings' lag behind their frames'
+    timestamps, from the ABS unit's spec (docs/design.md s.7, "The wheel speeds' lag"). The
+    published speed is moved over it, and ``calibrate`` pairs each reading with the reference of
+    the time it describes. All 0 (the default): no lag."""
+
+    latency: float = 0.0  #: [s] from the reading's sample to its frame's timestamp
+    window: float = 0.0  #: [s] the tooth edges inside this window before the sample are averaged
+    teeth: int = 0  #: teeth of the tone wheel (0: the tooth period left out)
+
+
+@dataclass(frozen=True)
 class ObserverConfig:
     """Tuning of the unknown-input observer."""
 
@@ -124,13 +136,8 @@ class ObserverConfig:
     #: [s] time constant of the friction ceiling a wheel lock proves with the accelerometer
     #: (docs/design.md s.7); 0: off
     lock_time: float = 0.1
-    #: the wheel-speed readings' lag behind their frames' timestamps, from the ABS unit's spec
-    #: (``observer.wheel_speed_timing``: latency [s], averaging window [s], tone-wheel teeth;
-    #: docs/design.md s.7): the published speed is moved over it, and ``calibrate`` pairs each
-    #: reading with the reference at the time it describes. All 0: no lag (as before)
-    wheel_speed_latency: float = 0.0
-    wheel_speed_window: float = 0.0
-    wheel_speed_teeth: int = 0
+    #: the wheel-speed readings' lag behind their frames' timestamps (docs/design.md s.7)
+    wheel_speed_timing: WheelSpeedTiming = WheelSpeedTiming()
 
 
 @dataclass(frozen=True)
@@ -242,8 +249,9 @@ class Config:
                 lock_time=o.lock_time,
             ),
             smoother=SmootherParams(time_constant=o.smoothing, band=o.smoothing_band),
-            wheel_timing=WheelTiming(latency=o.wheel_speed_latency, window=o.wheel_speed_window,
-                                     teeth=o.wheel_speed_teeth),
+            wheel_timing=WheelTiming(latency=o.wheel_speed_timing.latency,
+                                     window=o.wheel_speed_timing.window,
+                                     teeth=o.wheel_speed_timing.teeth),
             low_speed=o.low_speed,
             max_gap=o.max_gap,
             settle_time=settle_time(o.theta, o.speed_feedback, sum(d)),
@@ -314,16 +322,16 @@ def _read_tire(r: Reader) -> TireConfig:
     return TireConfig(front=law, rear=law, surface=surface)
 
 
-def _read_wheel_speed_timing(r: Reader) -> dict[str, Any]:
+def _read_wheel_speed_timing(r: Reader) -> WheelSpeedTiming:
     """``observer.wheel_speed_timing``: ``latency`` and ``window`` [s] within 0-0.1 s (a reading
     older than that is no speed for a 100 Hz observer), ``teeth`` 0-1000 (0: the tooth period
     left out)."""
-    d = ObserverConfig()
-    out = {
-        "wheel_speed_latency": r.number("latency", d.wheel_speed_latency, ge=0, le=0.1),
-        "wheel_speed_window": r.number("window", d.wheel_speed_window, ge=0, le=0.1),
-        "wheel_speed_teeth": r.integer("teeth", d.wheel_speed_teeth, ge=0, le=1000),
-    }
+    d = WheelSpeedTiming()
+    out = WheelSpeedTiming(
+        latency=r.number("latency", d.latency, ge=0, le=0.1),
+        window=r.number("window", d.window, ge=0, le=0.1),
+        teeth=r.integer("teeth", d.teeth, ge=0, le=1000),
+    )
     r.finish()
     return out
 
@@ -354,7 +362,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
         accel_noise=r.number("accel_noise", d.accel_noise, gt=0, le=5),
         grade_rate=r.number("grade_rate", d.grade_rate, ge=0, le=10),
         lock_time=r.number("lock_time", d.lock_time, ge=0, le=3600),
-        **_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
+        wheel_speed_timing=_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
     )
     top = min(o.theta / 5.0, 0.2 * o.rate_hz)
     if o.speed_feedback > top:
