@@ -7,16 +7,23 @@ from four sources, taken as independent (docs/design.md s.7):
   RMS of the raw torque about its own low-pass, per axle;
 * **the tyre law**, ``Rl |Fx| s_law`` with ``s_law`` the law's relative error: ``law_error``
   (a calibrated law away from its fitted slips), plus the evidence that the law is off where it
-  cannot be adapted: the driven axle's adapted friction scale's departure from 1 carries over
-  to the undriven axle (a fwd car's rear never shows its own scale), the share of the
-  driven axle's force the loop's bias still explains, and with the accelerometer the share of
-  the law's forces it contradicts at the speed integrated from it alone
-  (:func:`.aided._witness`: in braking, where nothing else says which axle is off);
+  cannot be adapted: the share of the driven axle's force the loop's bias still explains, with
+  the accelerometer the share of the law's forces it contradicts at the speed integrated from
+  it alone (:func:`.aided._witness`: in braking, where nothing else says which axle is off).
+  Not the driven axle's adapted scale on the undriven axle: worn driven tyres (the undriven
+  axle right) and a wet road (off too) move it alike, so it says nothing of that axle;
 * **the grade** the chassis row may get wrong, ``Rl M sigma_g / 4``: with the accelerometer the
   filter's own grade uncertainty plus what its offset leaves (``offset_sigma``); without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
   bias holds the grade only while it has one);
-* **lag** of the high-gain observer behind a changing torque, ``|dT/dt| 2 / theta``.
+* **lag** of the high-gain observer behind a changing torque, ``|dT/dt| 2 / theta``, with the
+  published torque's rate (the raw torque's change from step to step is mostly the wheel-speed
+  noise, ``theta h ~ 1``, which the noise term counts already).
+
+An undriven axle that rolls free (brake off for ``free_delay``, no drive) has a known torque,
+~0: its sigma is the published torques' own RMS about 0 (taken at once when it grows, let go
+with :data:`NOISE_TIME`), which is their error, not the terms above (the loop's reference, it
+takes no grade or law error: the loop's bias carries those to the driven axle).
 
 The flag ``mismatch`` says the tyre law disagrees with the car: the driven axle's scale has
 moved more than ``mismatch_share`` from 1, the bias carries more than that share of the
@@ -45,24 +52,32 @@ class ConfState:
     once built: a plain class (native when compiled), not a NamedTuple, as one is built every
     step (:mod:`.hold` says why)."""
 
-    def __init__(self, t: float, low: Floats, ms: tuple[float, float], last: Floats) -> None:
+    def __init__(
+        self, t: float, low: Floats, ms: tuple[float, float], last: Floats,
+        free_ms: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
         self.t = t
         self.low = low  #: low-passed raw torque [N m]
         self.ms = ms  #: mean square of raw - low, per axle [N^2 m^2]
-        self.last = last  #: the previous raw torque [N m]
+        self.last = last  #: the previous published torque [N m]
+        #: per axle, the variance [N^2 m^2] of a free-rolling undriven axle's torques: their
+        #: published values' mean square about the known 0; else the axle's whole variance
+        self.free_ms = free_ms
 
 
-def start(t: float, torque: Vec4) -> ConfState:
-    """The running values at the first estimate."""
+def start(t: float, torque: Vec4, published: Vec4) -> ConfState:
+    """The running values at the first estimate: raw torques ``torque``, published ones
+    ``published`` [N m]."""
     x4: Floats = torque
-    return ConfState(t, x4, (0.0, 0.0), x4)
+    return ConfState(t, x4, (0.0, 0.0), published)
 
 
 def confidence(
-    p: Params, s: State, c: ConfState, torque: Vec4
+    p: Params, s: State, c: ConfState, torque: Vec4, published: Vec4
 ) -> tuple[ConfState, tuple[float, float], bool]:
     """The new running values, the 1-sigma torque uncertainty [N m] of one wheel of each axle
-    (front, rear), and the mismatch flag, for state ``s`` with raw torques ``torque``."""
+    (front, rear), and the mismatch flag, for state ``s`` with raw torques ``torque`` and the
+    torques the estimate reports, ``published``."""
     h = s.t - c.t
     m = p.vehicle
     c_ = p.confidence
@@ -126,27 +141,48 @@ def confidence(
         fi: float = f4[i]
         spread += fi if fi >= 0.0 else -fi
     lag = 2.0 / p.theta
+    pub: Floats = published
+    fm0: tuple[float, float] = c.free_ms
+    free_ms = [0.0, 0.0]
+    # the undriven axle rolls free (brake off for free_delay, no drive): its torque is known
+    free = driven_axle >= 0 and s.t - s.loop.t_free >= d.free_delay
     out = [0.0, 0.0]
     for axle in range(2):
+        # (not the driven axle's scale on the undriven axle: worn driven tyres, this axle
+        # right, and a wet road, this axle off too, move it alike; it says nothing of this
+        # axle, for which the witness speaks in braking)
         s_law = c_.law_error + share + s_cap
-        if axle != driven_axle:
-            s_law += moved
         if doubt:
             s_law += 1.0
         var = ms[0] if axle == 0 else ms[1]
         # the force the accelerometer says the law misses may sit on either axle (the brake
         # split is unknown): all of it on this axle, half per wheel, is the 2-sigma case
         e_wit = m.r0 * witness * spread * 0.25
+        pub_ms = 0.0
         for i in range(2 * axle, 2 * axle + 2):
             rl = m.r0  # (the loaded radius is within a few % of it)
             fx: float = f4[i]
+            y: float = pub[i]
             last: float = last4[i]
             e_law = rl * s_law * fx
             e_grade = rl * m.mass * sg * 0.25
-            e_lag = lag * ((x4[i] - last) / h if h > 0.0 else 0.0)
+            # the published torque's rate: the raw torque's step to step change is mostly the
+            # wheel-speed noise (theta h ~ 1), which the noise term counts already
+            e_lag = lag * ((y - last) / h if h > 0.0 else 0.0)
             var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit)
+            pub_ms += 0.5 * y * y
+        fm: float = fm0[axle]
+        if free and axle != driven_axle:
+            # a known torque of 0: the published torques' own size is their error, taken at
+            # once when it grows and let go with the noise's time constant
+            fm += a_low * (pub_ms - fm)
+            var = pub_ms if pub_ms > fm else fm
+            fm = var
+        else:
+            fm = var
+        free_ms[axle] = fm
         out[axle] = math.sqrt(var + c_.floor * c_.floor)
-    new = ConfState(s.t, tuple(low), ms, x4)
+    new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]))
     return new, (out[0], out[1]), mismatch
 
 

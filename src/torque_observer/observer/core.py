@@ -35,7 +35,7 @@ from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
 from .drivetrain import NONE_FREE, LoopStep, free_rolling, speed_loop
 from .hold import advance, hold
-from .params import Bool4, Floats, Params, VehicleParams
+from .params import Bool4, Floats, Params, Vec4, VehicleParams
 from .smoother import Smoothed, raw_torques, smooth
 from .state import Estimate, State
 
@@ -189,25 +189,10 @@ def _is_finite(x: float) -> bool:
     return not (math.isinf(x) or math.isnan(x))
 
 
-def output(
-    p: Params,
-    s: State,
-    reset: bool,
-    resets: int,
-    free: Bool4,
-    smoothed: Smoothed | None = None,
-    sigma: tuple[float, float] = (0.0, 0.0),
-    mismatch: bool = False,
-) -> Estimate:
-    """The estimate of state ``s`` (torques and forces from ``smoothed`` when given): undriven
-    wheels' torques clipped to braking only; ``sigma`` and ``mismatch`` from
-    :func:`.confidence.confidence`."""
-    if smoothed is None:
-        torque = list(raw_torques(p, s))
-        f: Floats = s.force
-    else:
-        torque = list(smoothed.torque)
-        f = smoothed.force
+def published_torques(p: Params, s: State, smoothed: Smoothed | None = None) -> Vec4:
+    """The torques [N m] the estimate of state ``s`` reports (from ``smoothed`` when given):
+    undriven wheels' torques clipped to braking only."""
+    torque = list(raw_torques(p, s) if smoothed is None else smoothed.torque)
     if p.drivetrain.n_driven < 4:
         om: Floats = s.omega
         undriven: tuple[bool, ...] = p.drivetrain.undriven
@@ -217,6 +202,24 @@ def output(
                 (om[i] > 1e-3 and torque[i] > 0.0) or (om[i] < -1e-3 and torque[i] < 0.0)
             ):
                 torque[i] = 0.0
+    return (torque[0], torque[1], torque[2], torque[3])
+
+
+def output(
+    p: Params,
+    s: State,
+    reset: bool,
+    resets: int,
+    free: Bool4,
+    torque: Vec4,
+    smoothed: Smoothed | None = None,
+    sigma: tuple[float, float] = (0.0, 0.0),
+    mismatch: bool = False,
+) -> Estimate:
+    """The estimate of state ``s`` with the published ``torque`` (:func:`published_torques`),
+    forces from ``smoothed`` when given; ``sigma`` and ``mismatch`` from
+    :func:`.confidence.confidence`."""
+    f: Floats = s.force if smoothed is None else smoothed.force
     fs = s.force
     accel = (fs[0] + fs[1] + fs[2] + fs[3] - p.vehicle.drag_k * s.vx * abs(s.vx)) / p.vehicle.mass
     aid = s.aid
@@ -225,7 +228,7 @@ def output(
     scale: Floats = s.scale
     radius: Floats = s.radius
     return Estimate(
-        s.t, (torque[0], torque[1], torque[2], torque[3]), (f[0], f[1], f[2], f[3]), speed,
+        s.t, torque, (f[0], f[1], f[2], f[3]), speed,
         is_degraded(p, s), reset, resets, free, accel, sigma, (scale[0], scale[1]), grade,
         mismatch, aid is not None, (radius[0], radius[1]),
     )
@@ -345,15 +348,16 @@ class Observer:
                     raise ArithmeticError("observer initialisation is not finite")
         self.state = s
         raw = raw_torques(p, s)
+        smoothed: Smoothed | None = None
+        if p.smoother.time_constant > 0.0:
+            smoothed = smooth(p, self._smoothed, s, reset or is_degraded(p, s))
+            self._smoothed = smoothed
+        torque = published_torques(p, s, smoothed)
         conf = self._conf
         if reset or conf is None:
-            conf = start_confidence(t, raw)
-        conf, sigma, mismatch = confidence(p, s, conf, raw)
+            conf = start_confidence(t, raw, torque)
+        conf, sigma, mismatch = confidence(p, s, conf, raw, torque)
         self._conf = conf
-        if p.smoother.time_constant > 0.0:
-            self._smoothed = smooth(p, self._smoothed, s, reset or is_degraded(p, s))
-            est = output(p, s, reset, self.resets, free, self._smoothed, sigma, mismatch)
-        else:
-            est = output(p, s, reset, self.resets, free, None, sigma, mismatch)
+        est = output(p, s, reset, self.resets, free, torque, smoothed, sigma, mismatch)
         self._last = est
         return est

@@ -1,0 +1,55 @@
+"""Is the torque uncertainty honest where it used to over-state the error? Against the simulator.
+
+Issue 12's target: across the scenarios the true error exceeds 2 sigma in at most 5 % of the
+scored samples, and RMS sigma is within a factor 3 of the RMS error (docs/design.md s.7,
+"Confidence"; docs/results.md "Is the uncertainty honest?"). The runs are the `lock` run's: the
+simulated car with the accelerometer and the driven axle's friction scale, through the daemon's
+replay path (``evaluate.run_scenario``), the observer not told about the road. The three
+scenarios are the ones where sigma over-stated the error: full acceleration's free-rolling
+rear, worn front tyres' undriven rear after the front's scale moved, the wet road's front.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+import pytest
+
+from torque_observer.config import parse_config, read_yaml
+from torque_observer.evaluate import Metrics, compute_metrics, run_scenario
+from torque_observer.merge import merge
+
+pytestmark = pytest.mark.slow
+
+REPO = Path(__file__).resolve().parents[1]
+CAR = REPO / "config" / "simulated-car.yaml"
+OVERLAYS = REPO / "docs" / "results" / "config"
+
+
+@cache
+def metrics(scenario: str, *overlays: str) -> Metrics:
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    return compute_metrics(run_scenario(scenario, parse_config(tree, str(CAR))))
+
+
+@pytest.mark.parametrize("scenario", ["full-acceleration", "worn-front-drive", "wet-road"])
+def test_sigma_is_within_3x_of_the_error_and_covers_it(scenario):
+    """Per axle: at most 5 % of the wheel errors beyond 2 sigma, and RMS sigma between 1/3
+    and 3 times the RMS error."""
+    m = metrics(scenario, "accelerometer", "friction")
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
+
+
+def test_without_the_accelerometer_the_rear_is_not_the_fronts_scale():
+    """Without the accelerometer the front's learnt scale no longer makes the undriven rear's
+    sigma: on worn front tyres the rear's law is right (sigma was 7x its error); on the wet mixed
+    drive, where the rear is off as well, its errors stay within 2 sigma."""
+    worn = metrics("worn-front-drive", "friction")
+    assert worn.friction_end[0] < 0.8  # the front's scale moved
+    assert worn.sigma_ratio[1] <= 3.0, worn.sigma_ratio
+    wet = metrics("wet-mixed-drive", "friction")
+    assert max(wet.beyond_2sigma) <= 5.0, wet.beyond_2sigma
