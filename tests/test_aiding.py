@@ -323,3 +323,108 @@ def test_after_an_icy_release_the_fronts_read_the_truths_zero_torque():
     assert np.abs(true_t[spun_up]).max() < 5.0
     torque = np.array([e.torque[:2] for e in est])
     assert float(np.abs(torque - true_t)[spun_up].mean()) < 35.0
+
+
+#: The accelerometer's faults the plausibility check must catch (docs/design.md s.7, "The
+#: accelerometer's plausibility"): ``f(ax, ax0)`` [m/s^2] the faulty reading of a sound one
+#: ``ax``, ``ax0`` the sound reading at the fault's onset.
+FAULTS = {
+    "dead": lambda ax, ax0: 0.0,
+    "stuck": lambda ax, ax0: ax0,
+    "offset": lambda ax, ax0: ax + 1.5,  # a step 5x the uncalibrated offset's bound
+    "in-g": lambda ax, ax0: ax / G,  # read in g, taken as m/s^2
+    "reversed": lambda ax, ax0: -ax,
+}
+#: Each fault's case: the scenario, the fault's onset [s], and by when [s] the check must have
+#: found it (the witness it needs: the loads in the braking after the onset, or the free-rolling
+#: reference; wheels behind the faulty filter's speed count only after ``aided.SPIN_TIME`` of
+#: references, as they may be spinning up).
+FAULT_CASES = {
+    # DRY_LOCK run to 6 s: pedal from 1.0 s, released at 2.6 s; references again from 2.7 s
+    ("dry-lock", "dead"): 1.5, ("dry-lock", "stuck"): 1.5, ("dry-lock", "in-g"): 1.5,
+    ("dry-lock", "reversed"): 1.5, ("dry-lock", "offset"): 4.6,
+    # brake-release from 3.0 s, in free rolling: throttle 3.55-5.05 s (the rear rolls free,
+    # the load moves back), brake 6.05-7.55
+    ("brake-release", "dead"): 4.0, ("brake-release", "stuck"): 4.0,
+    ("brake-release", "in-g"): 4.0, ("brake-release", "reversed"): 4.0,
+    ("brake-release", "offset"): 3.5,
+}
+ONSET = {"dry-lock": 0.9, "brake-release": 3.0}
+#: How long [s] after the fault is found the estimates may still carry it: found by the
+#: reference, the chassis row restarts from the free wheels' speed and settles.
+SETTLE = 0.5
+#: DRY_LOCK, coasting on to 6 s: the references after the release last past ``SPIN_TIME``.
+DRY_LOCK_ON = {**DRY_LOCK, "duration": 6.0,
+               "driver": {"type": "script", "pedal": DRY_LOCK["driver"]["pedal"] + [[6.0, 0]]}}
+
+
+def _faulty(case: str, fault: str | None):
+    """:func:`_observe` of ``case`` with the accelerometer overlay, the fault from its onset
+    (``None``: without the accelerometer at all)."""
+    from torque_observer.sim import parse_scenario
+
+    sc = parse_scenario(DRY_LOCK_ON, "dry-lock") if case == "dry-lock" else case
+    if fault is None:
+        return _observe(sc, "accelerometer", fault=lambda t, ax: None)
+    first: list[float] = []
+
+    def bad(t: float, ax: float | None) -> float | None:
+        if t < ONSET[case] or ax is None:
+            return ax
+        if not first:
+            first.append(ax)
+        return FAULTS[fault](ax, first[0])
+
+    return _observe(sc, "accelerometer", fault=bad)
+
+
+def _scored(tt, est, truth, since: float):
+    """Per wheel the torque MAE [N m] over the estimates not degraded from ``since`` [s], and
+    the speed error's maximum [m/s] there, against the truth."""
+    tr = truth["time"]
+    k = np.searchsorted(tr, tt).clip(0, len(tr) - 1)
+    true_t = np.column_stack([np.asarray(truth[f"torque_{w}"], dtype=float)[k]
+                              for w in ("FL", "FR", "RL", "RR")])
+    used = (tt >= since) & np.array([not e.degraded for e in est])
+    torque = np.array([e.torque for e in est])
+    speed = np.array([e.speed for e in est])
+    vx = np.asarray(truth["vx"], dtype=float)[k]
+    return (np.abs(torque - true_t)[used].mean(axis=0),
+            float(np.abs(speed - vx)[tt >= since].max()))
+
+
+@pytest.mark.parametrize(("case", "fault"), sorted(FAULT_CASES))
+def test_a_faulty_accelerometer_is_found_and_dropped(case, fault):
+    """Each fault is found by the stated time (the loads in the braking after it, or the
+    free-rolling reference), flagged (AccelAided off, ModelMismatch on) and held for the rest of
+    the run; from ``SETTLE`` after it on the estimates are those of the same traffic without
+    the accelerometer, against the truth: every wheel's torque MAE within 20 % + 5 N m of it
+    (the state the fallback starts from is not the one without it: in the dry lock the chassis
+    row's speed is lost either way, differently), the speed error's maximum within 0.05 m/s. (Before the plausibility check every
+    fault kept the accelerometer: AccelAided stayed on.)"""
+    tt, est, _, truth = _faulty(case, fault)
+    by = FAULT_CASES[(case, fault)]
+    found = np.array([not e.aided for e in est])
+    found[0] = False  # (an initialisation: never aided)
+    assert not found[tt < ONSET[case]].any()
+    assert found[tt >= by].all(), tt[found][:1]
+    assert all(e.mismatch for e, f in zip(est, found, strict=True) if f)
+    t0, plain, _, _ = _faulty(case, None)
+    assert (t0 == tt).all()
+    since = float(tt[found][0]) + SETTLE
+    mae, vmax = _scored(tt, est, truth, since)
+    mae0, vmax0 = _scored(t0, plain, truth, since)
+    assert (mae <= 1.2 * mae0 + 5.0).all(), (mae, mae0)
+    assert vmax <= vmax0 + 0.05, (vmax, vmax0)
+
+
+@pytest.mark.parametrize("scenario", [
+    "nominal-braking", "brake-release", "uphill-stop", "downhill-stop", "wet-mixed-drive",
+    "wet-road", "full-acceleration", "worn-front-drive", "worn-front-radius", "icy-road",
+    "worn-front-tires", "low-speed-stop"])
+def test_a_sound_accelerometer_is_never_dropped(scenario):
+    """The check on the 12 scenarios with sound sensors: the accelerometer takes part in every
+    estimate (the loads' pitch-mode transients at the brake's onset, the stop, a release and the
+    gear shifts stay within the margin)."""
+    _, est, _, _ = _observe(scenario, "accelerometer", "friction")
+    assert all(e.aided for e in est[1:])

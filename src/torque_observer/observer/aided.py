@@ -76,6 +76,30 @@ TRANSFER_MAX: Final = 0.3
 TRANSFER_MARGIN: Final = 1.0
 #: Time constant [s] of the front load share and ``ax`` kept at the speed references.
 REF_TIME: Final = 0.3
+#: Time constant [s] over which the loads' check compares the front load share with ``ax``:
+#: the body's pitch mode (~1.2 Hz on the simulated car) carries the load transfer with its own
+#: overshoot and rebound, which the accelerometer does not read (:func:`_contradicted`).
+PITCH_TIME: Final = 0.5
+#: A free-rolling reference is inconsistent with the accelerometer when it misses the filter's
+#: predicted speed by more than this many of its predicted sigmas ... (:func:`check_step`)
+REF_SIGMAS: Final = 5.0
+#: ... plus this [m/s] ...
+REF_FLOOR: Final = 0.1
+#: ... on every sample for this long [s]. Wheels ahead of it prove it at once (a free wheel
+#: cannot run ahead of the car); wheels behind it only once the references have lasted
+#: :data:`SPIN_TIME` (they may be spinning up after a lock or a hard brake).
+REF_BAD_TIME: Final = 0.2
+#: The longest a free wheel takes to spin up to the car's speed after a lock [s]: on ice
+#: (friction 0.05) the icy road's rears take 1.0 s after the release.
+SPIN_TIME: Final = 1.5
+#: The filter's sum of grade and offset is low-passed over this time [s] ...
+SUM_TIME: Final = 2.0
+#: ... and may leave it by this many times ``offset_sigma``: twice the offset's whole range
+#: (the offset walks ten times slower than the grade), 6 % of grade within ~2 s (0.3 m/s^2 of
+#: ``offset_sigma``), more than a road's vertical curve gives at speed.
+SUM_STEP: Final = 2.0
+#: A faulty accelerometer is taken back after this long [s] of consistent references.
+CLEAR_TIME: Final = 5.0
 
 
 @final
@@ -88,6 +112,8 @@ class AidState:
         v_kin: float = 0.0, law_share: float = 0.0, cap: float = math.inf, off: float = 0.0,
         p_vb: float = 0.0, p_gb: float = 0.0, p_bb: float = 0.0, t0: float = 0.0,
         share_ref: float = math.nan, ax_ref: float = 0.0, doubt: bool = False,
+        innov: float = math.nan, innov_sd: float = 0.0, contra: bool = False,
+        share_lp: float = math.nan, ax_lp: float = 0.0,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive: the chassis row takes it
@@ -118,6 +144,17 @@ class AidState:
         #: the loads contradicted the accelerometer since the last speed reference: no
         #: friction ceiling (:func:`_contradicted`)
         self.doubt = doubt
+        #: this sample's free-rolling reference less the filter's predicted speed [m/s] (NaN:
+        #: no reference now; taken or refused as lagging) and its predicted 1 sigma [m/s]: what
+        #: :func:`check_step` tests the accelerometer with
+        self.innov = innov
+        self.innov_sd = innov_sd
+        #: the loads contradict the accelerometer on this sample (:func:`_contradicted`)
+        self.contra = contra
+        #: the front load share [-] and ``ax`` [m/s^2] low-passed over the body's pitch mode
+        #: (:data:`PITCH_TIME`; NaN: none yet): what the loads' check compares
+        self.share_lp = share_lp
+        self.ax_lp = ax_lp
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
@@ -167,9 +204,14 @@ def aided_step(
     share_ref, ax_ref, doubt = s.share_ref, s.ax_ref, s.doubt
     y = math.nan  # a speed measurement, and its variance
     var = 0.0
-    if vref == vref and _plausible_reference(vref, v, pvv):
+    innov_ref = math.nan
+    innov_sd = 0.0
+    fs = _front_share(fz)
+    if vref == vref:
         sig = a.reference_noise + a.reference_share * (vref if vref >= 0.0 else -vref)
-        y, var = vref, sig * sig
+        innov_ref, innov_sd = vref - v, math.sqrt(pvv + sig * sig)
+        if _plausible_reference(vref, v, pvv):
+            y, var = vref, sig * sig
     elif _standing(wr, v):
         y, var = 0.25 * (wr[0] + wr[1] + wr[2] + wr[3]), STANDSTILL_NOISE * STANDSTILL_NOISE
     if y == y:
@@ -186,9 +228,7 @@ def aided_step(
         t_ref = t
         v_kin = v
         doubt = False
-        load = fz[0] + fz[1] + fz[2] + fz[3]
-        if load > 0.0:
-            fs = (fz[0] + fz[1]) / load
+        if fs == fs:
             if share_ref != share_ref:
                 share_ref, ax_ref = fs, ax
             else:
@@ -198,8 +238,19 @@ def aided_step(
     av = v if v >= 0.0 else -v
     share = s.law_share
     cap = s.cap
+    # the loads' check runs whatever the ceiling does: its doubt feeds the confidence and the
+    # accelerometer's plausibility (:func:`check_step`)
+    share_lp, ax_lp = s.share_lp, s.ax_lp
+    if fs == fs:
+        if share_lp != share_lp:
+            share_lp, ax_lp = fs, ax
+        else:
+            k = h / (PITCH_TIME + h)
+            share_lp += k * (fs - share_lp)
+            ax_lp += k * (ax - ax_lp)
+    contra = _contradicted(ax_lp, c, share_lp, share_ref, ax_ref)
+    doubt = doubt or contra
     if a.lock_time > 0.0:
-        doubt = doubt or _contradicted(ax, c, fz, share_ref, ax_ref)
         if doubt or share_ref != share_ref:
             cap = math.inf
         elif av > a.min_speed:
@@ -241,7 +292,7 @@ def aided_step(
                 share += h / (WITNESS_HOLD + h) * (w - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, off, pvb, pgb, pbb, s.t0,
-                    share_ref, ax_ref, doubt)
+                    share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp)
 
 
 def _lock(
@@ -293,7 +344,7 @@ def _lock(
     return cap
 
 
-def _contradicted(ax: float, c: float, fz: Floats, share_ref: float, ax_ref: float) -> bool:
+def _contradicted(ax: float, c: float, fs: float, share_ref: float, ax_ref: float) -> bool:
     """The loads prove the accelerometer wrong (stuck, dead, off; project). Braking moves load
     to the front axle in proportion to the specific force, at most :data:`TRANSFER_MAX` of the
     total load per g, so the front share's move since the speed references (``share_ref``,
@@ -302,12 +353,22 @@ def _contradicted(ax: float, c: float, fz: Floats, share_ref: float, ax_ref: flo
     accelerometer is contradicted. Without a reference yet (NaN) nothing is proved. The
     caller holds the doubt until the next speed reference: after a lock a dead sensor's speed
     stays high, every wheel seems to slide at no load transfer, and only a reference ends it."""
-    load = fz[0] + fz[1] + fz[2] + fz[3]
-    if load <= 0.0 or share_ref != share_ref:
+    if fs != fs or share_ref != share_ref:
         return False
-    moved = G * ((fz[0] + fz[1]) / load - share_ref) / TRANSFER_MAX
+    moved = G * (fs - share_ref) / TRANSFER_MAX
     seen = (ax - ax_ref) * c
-    return (moved if moved >= 0.0 else -moved) - (seen if seen >= 0.0 else -seen) > TRANSFER_MARGIN
+    # (the loads' move is the specific force's, opposite in sign: braking moves load forward)
+    if moved > TRANSFER_MARGIN:
+        return seen > -(moved - TRANSFER_MARGIN)
+    if moved < -TRANSFER_MARGIN:
+        return seen < -(moved + TRANSFER_MARGIN)
+    return False
+
+
+def _front_share(fz: Floats) -> float:
+    """The front axle's share of the measured loads [-] (NaN: no load)."""
+    load = fz[0] + fz[1] + fz[2] + fz[3]
+    return (fz[0] + fz[1]) / load if load > 0.0 else math.nan
 
 
 def _witness(
@@ -392,3 +453,85 @@ def _standing(wr: Floats, vx: float) -> bool:
         if (w if w >= 0.0 else -w) >= STANDSTILL:
             return False
     return True
+
+
+@final
+class AxCheck:
+    """The accelerometer's plausibility against the wheels (project; :func:`check_step`). Not
+    changed once built: a plain class, native when compiled (:mod:`.hold` says why)."""
+
+    def __init__(
+        self, fault: bool = False, t_bad: float = math.inf, t_ok: float = math.inf,
+        shadow: AidState | None = None, gam0: float = 0.0, off0: float = 0.0,
+        t_ref0: float = math.inf, sum_lp: float = math.nan,
+    ) -> None:
+        #: the accelerometer is found faulty (latched): the observer runs as without it
+        self.fault = fault
+        #: since when the free-rolling references have missed the filter's speed beyond the
+        #: bound without a break [s] (inf: they do not)
+        self.t_bad = t_bad
+        #: while faulty: since when every sample has had a consistent reference [s] (inf: not)
+        self.t_ok = t_ok
+        #: while faulty: the filter, stepped as before but unused, re-anchored to the chassis
+        #: row's speed at each new contradiction: what the references are checked against
+        self.shadow = shadow
+        #: the filter's grade and offset [m/s^2] before the fault: the shadow's at each anchor
+        self.gam0 = gam0
+        self.off0 = off0
+        #: since when every sample has had a free-rolling reference [s] (inf: not now)
+        self.t_ref0 = t_ref0
+        #: the filter's sum of grade and offset, low-passed over :data:`SUM_TIME` [m/s^2]
+        #: (NaN: the start's sum has not settled yet)
+        self.sum_lp = sum_lp
+
+
+#: The accelerometer is sound (the check's start).
+CHECK_OK: Final = AxCheck()
+
+
+def check_step(
+    a: AidParams, c: AxCheck, prev: AidState, new: AidState, t: float, h: float, vx: float
+) -> AxCheck:
+    """The accelerometer's plausibility after the filter's step from ``prev`` to ``new`` over
+    ``h`` to ``t`` [s] (project; docs/design.md s.7, "The accelerometer's plausibility");
+    ``vx`` [m/s] the chassis row's speed (the speed without the accelerometer).
+
+    Three tests, any one proves a fault: the loads (:func:`_contradicted`, on this sample); the
+    free-rolling reference, whose miss of the filter's predicted speed ``new.innov`` passes
+    :data:`REF_SIGMAS` times its predicted sigma (the accelerometer's stated noise, the offset's
+    and grade's walks: the filter's covariance) plus :data:`REF_FLOOR` on every sample for
+    :data:`REF_BAD_TIME` (wheels behind the filter only after :data:`SPIN_TIME` of references);
+    and the filter's sum of grade and offset leaving its low-pass by more than
+    :data:`SUM_STEP` times ``offset_sigma`` (a step of the offset the filter would otherwise
+    take as grade). Then the fault is latched: the caller runs as without the accelerometer,
+    and the filter goes on, unused, re-anchored to ``vx`` with the grade and offset it had
+    before at each new contradiction. It is released once every sample for
+    :data:`CLEAR_TIME` has had a consistent reference."""
+    innov = new.innov
+    ref = innov == innov
+    t_ref0 = (c.t_ref0 if c.t_ref0 < t else t) if ref else math.inf
+    # the wheels ahead of the filter's speed (+) or behind it (-), beyond the bound
+    ahead = innov if new.vx >= 0.0 else -innov
+    bound = REF_SIGMAS * new.innov_sd + REF_FLOOR
+    bad = ref and (ahead > bound or (ahead < -bound and t - t_ref0 >= SPIN_TIME))
+    t_bad = (c.t_bad if c.t_bad < t else t) if bad else math.inf
+    # the sum of grade and offset against its low-pass, once the start's sum has settled
+    total = new.gam + new.off
+    sum_lp = c.sum_lp
+    if t - new.t0 >= 2.0 * a.grade_settle:
+        sum_lp = total if sum_lp != sum_lp else sum_lp + h / (SUM_TIME + h) * (total - sum_lp)
+    jump = total - sum_lp if sum_lp == sum_lp else 0.0
+    if (new.contra or t - t_bad >= REF_BAD_TIME
+            or (jump if jump >= 0.0 else -jump) > SUM_STEP * a.offset_sigma):
+        gam0, off0 = (c.gam0, c.off0) if c.fault else (prev.gam, prev.off)
+        shadow = AidState(
+            vx, gam0, new.p_vv, new.p_vg, new.p_gg, t, vx, 0.0, math.inf, off0,
+            new.p_vb, new.p_gb, new.p_bb, new.t0, new.share_ref, new.ax_ref, True,
+        )
+        return AxCheck(True, math.inf, math.inf, shadow, gam0, off0, t_ref0, sum_lp)
+    if not c.fault:
+        return AxCheck(False, t_bad, math.inf, None, 0.0, 0.0, t_ref0, sum_lp)
+    t_ok = (c.t_ok if c.t_ok < t else t) if ref and not bad else math.inf
+    if t - t_ok >= CLEAR_TIME:
+        return AxCheck(False, math.inf, math.inf, None, 0.0, 0.0, t_ref0, sum_lp)
+    return AxCheck(True, t_bad, t_ok, new, c.gam0, c.off0, t_ref0, sum_lp)

@@ -111,9 +111,10 @@ def confidence(
     # the ceiling is as good as the measured force: the accelerometer's noise and what is left
     # of its offset, in friction, relative to the ceiling
     cap = math.inf if s.aid is None else s.aid.cap
-    # the wheel loads contradict the accelerometer (:func:`.aided._contradicted`): the aided
-    # speed, and the law's forces at it, may be anything: each force is as uncertain as itself
-    doubt = False if s.aid is None else s.aid.doubt
+    # the accelerometer found faulty (:func:`.aided.check_step`): the speed it may have
+    # carried off before, and the law's forces at it, may be anything: each force is as
+    # uncertain as itself
+    doubt = s.check is not None and s.check.fault
     s_cap = 0.0
     if cap != math.inf:
         e_mu = (p.aid.accel_noise + c_.offset_share * p.aid.offset_sigma) / G

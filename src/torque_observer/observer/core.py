@@ -29,7 +29,7 @@ from collections.abc import Sequence
 from typing import Protocol, SupportsFloat
 
 from ..model import loaded_radius, rolling_moment, rolling_radius
-from .aided import AidState, aided_step, grade_force, start
+from .aided import CHECK_OK, AidState, AxCheck, aided_step, check_step, grade_force, start
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
@@ -112,13 +112,28 @@ def step(
     aid: AidState | None = None
     gam = 0.0
     cap = math.inf
+    check: AxCheck | None = s.check
     if ax is not None and p.aid.enabled:
         # the accelerometer-aided speed and grade (project, :mod:`.aided`); the chassis row
-        # takes the grade from it
-        aid = aided_step(
-            m, p.aid, s.aid if s.aid is not None else start(p.aid, s.vx, s.t), t, h, ax,
-            ax if s.ax is None else s.ax, wr4, fz4, scale, loop.vref,
+        # takes the grade from it, unless the wheels prove the accelerometer faulty: then the
+        # step is the one without it
+        c0 = CHECK_OK if check is None else check
+        prev = c0.shadow if c0.fault else s.aid
+        if prev is None:
+            prev = start(p.aid, s.vx, s.t)
+        new_aid = aided_step(
+            m, p.aid, prev, t, h, ax, ax if s.ax is None else s.ax, wr4, fz4, scale, loop.vref,
         )
+        check = check_step(p.aid, c0, prev, new_aid, t, h, s.vx)
+        if not check.fault:
+            aid = new_aid
+        elif not c0.fault and loop.vref == loop.vref:
+            # found now, with free-rolling wheels: their speed is the car's, the chassis row's
+            # may carry the faulty aiding (its grade, or its speed past a ceiling): restart
+            # from it, as the loop does when the wheels run ahead (degraded while it settles)
+            loop = LoopStep(loop.vref, t, True, loop.corr, loop.loop, loop.scale, loop.vref,
+                            loop.radius)
+    if aid is not None:
         gam = grade_force(p.aid, aid)
         cap = aid.cap
         if cap != math.inf and _flat(s.dfdv):
@@ -149,7 +164,7 @@ def step(
     t_init = t if (vx if vx >= 0.0 else -vx) < p.low_speed else loop.t_init
     new = State(
         t, tuple(w_new), tuple(tau_new), vx, om1, tuple(us), tuple(forces), tuple(dfdvs), t_init,
-        loop.loop, ax, scale, aid, loop.radius,
+        loop.loop, ax, scale, aid, loop.radius, check,
     )
     return new, free
 

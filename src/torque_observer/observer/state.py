@@ -13,7 +13,7 @@ import math
 from collections.abc import Iterator
 from typing import Any, ClassVar, Final, TypeVar, final
 
-from .aided import AidState
+from .aided import AidState, AxCheck
 from .params import Bool4, Floats, Vec4
 
 _R = TypeVar("_R", bound="Record")
@@ -78,13 +78,13 @@ class State(Record):
     """Observer state at sample time ``t``, plus the inputs of that sample (for the hold)."""
 
     _fields = ("t", "w", "tau", "vx", "omega", "u", "force", "dfdv", "t_init", "loop", "ax",
-               "scale", "aid", "radius")
+               "scale", "aid", "radius", "check")
 
     def __init__(
         self, t: float, w: Floats, tau: Floats, vx: float, omega: Floats, u: Floats,
         force: Floats, dfdv: Floats, t_init: float, loop: LoopState = LOOP_START,
         ax: float | None = None, scale: Floats = (1.0, 1.0), aid: AidState | None = None,
-        radius: Floats = (1.0, 1.0),
+        radius: Floats = (1.0, 1.0), check: AxCheck | None = None,
     ) -> None:
         self.t = t
         self.w = w  #: estimated wheel speeds [rad/s] (eq. 10/11)
@@ -106,6 +106,9 @@ class State(Record):
         #: times this (the driven axle's adapts to the reference axle's,
         #: :func:`.drivetrain.adapt_radius`)
         self.radius = radius
+        #: the accelerometer's plausibility (:func:`.aided.check_step`; None: no accelerometer
+        #: yet); while it holds the sensor faulty, ``aid`` is None
+        self.check = check
 
 
 @final
