@@ -358,6 +358,7 @@ DRY_LOCK_ON = {**DRY_LOCK, "duration": 6.0,
                "driver": {"type": "script", "pedal": DRY_LOCK["driver"]["pedal"] + [[6.0, 0]]}}
 
 
+@cache
 def _faulty(case: str, fault: str | None):
     """:func:`_observe` of ``case`` with the accelerometer overlay, the fault from its onset
     (``None``: without the accelerometer at all)."""
@@ -400,8 +401,9 @@ def test_a_faulty_accelerometer_is_found_and_dropped(case, fault):
     the run; from ``SETTLE`` after it on the estimates are those of the same traffic without
     the accelerometer, against the truth: every wheel's torque MAE within 20 % + 5 N m of it
     (the state the fallback starts from is not the one without it: in the dry lock the chassis
-    row's speed is lost either way, differently), the speed error's maximum within 0.05 m/s. (Before the plausibility check every
-    fault kept the accelerometer: AccelAided stayed on.)"""
+    row's speed is lost either way, differently), the speed error's maximum within 0.05 m/s.
+    (Before the plausibility check every fault kept the accelerometer: AccelAided stayed on.)
+    """
     tt, est, _, truth = _faulty(case, fault)
     by = FAULT_CASES[(case, fault)]
     found = np.array([not e.aided for e in est])

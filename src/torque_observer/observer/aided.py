@@ -248,8 +248,11 @@ def aided_step(
             k = h / (PITCH_TIME + h)
             share_lp += k * (fs - share_lp)
             ax_lp += k * (ax - ax_lp)
-    contra = _contradicted(ax_lp, c, share_lp, share_ref, ax_ref)
-    doubt = doubt or contra
+    contra = _contradicted(ax_lp, c, share_lp, share_ref, ax_ref, True)
+    # the ceiling's guard takes the sample as it is: a lock is over in a second, the pitch
+    # mode's low-pass would let a faulty sensor set a ceiling first; a sound one that trips
+    # it (the pitch mode's transients) costs only a ceiling, not the sensor
+    doubt = doubt or contra or _contradicted(ax, c, fs, share_ref, ax_ref, False)
     if a.lock_time > 0.0:
         if doubt or share_ref != share_ref:
             cap = math.inf
@@ -344,19 +347,28 @@ def _lock(
     return cap
 
 
-def _contradicted(ax: float, c: float, fs: float, share_ref: float, ax_ref: float) -> bool:
+def _contradicted(
+    ax: float, c: float, fs: float, share_ref: float, ax_ref: float, signed: bool
+) -> bool:
     """The loads prove the accelerometer wrong (stuck, dead, off; project). Braking moves load
     to the front axle in proportion to the specific force, at most :data:`TRANSFER_MAX` of the
     total load per g, so the front share's move since the speed references (``share_ref``,
     where ``ax`` read ``ax_ref`` [m/s^2]) proves at least ``G |move| / TRANSFER_MAX`` of change
     in specific force; past the accelerometer's own change by :data:`TRANSFER_MARGIN`, the
-    accelerometer is contradicted. Without a reference yet (NaN) nothing is proved. The
-    caller holds the doubt until the next speed reference: after a lock a dead sensor's speed
-    stays high, every wheel seems to slide at no load transfer, and only a reference ends it."""
+    accelerometer is contradicted. ``signed``: the change must also be in the direction the
+    loads prove (opposite to the share's move: braking moves load forward), which catches a
+    reversed sign; the plausibility check (:func:`check_step`) takes it so, over the pitch mode
+    (:data:`PITCH_TIME`), the ceiling's guard by magnitude on each sample. Without a reference
+    yet (NaN) nothing is proved. The caller holds the ceiling's doubt until the next speed
+    reference: after a lock a dead sensor's speed stays high, every wheel seems to slide at no
+    load transfer, and only a reference ends it."""
     if fs != fs or share_ref != share_ref:
         return False
     moved = G * (fs - share_ref) / TRANSFER_MAX
     seen = (ax - ax_ref) * c
+    if not signed:
+        return (moved if moved >= 0.0 else -moved) - (seen if seen >= 0.0 else -seen) > (
+            TRANSFER_MARGIN)
     # (the loads' move is the specific force's, opposite in sign: braking moves load forward)
     if moved > TRANSFER_MARGIN:
         return seen > -(moved - TRANSFER_MARGIN)
