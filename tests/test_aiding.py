@@ -343,13 +343,13 @@ FAULT_CASES = {
     # DRY_LOCK run to 6 s: pedal from 1.0 s, released at 2.6 s; references again from 2.7 s
     ("dry-lock", "dead"): 1.5, ("dry-lock", "stuck"): 1.5, ("dry-lock", "in-g"): 1.5,
     ("dry-lock", "reversed"): 1.5, ("dry-lock", "offset"): 4.6,
-    # brake-release from 3.0 s, in free rolling: throttle 3.55-5.05 s (the rear rolls free,
-    # the load moves back), brake 6.05-7.55
-    ("brake-release", "dead"): 4.0, ("brake-release", "stuck"): 4.0,
-    ("brake-release", "in-g"): 4.0, ("brake-release", "reversed"): 4.0,
-    ("brake-release", "offset"): 3.5,
+    # brake-release from 4.3 s, in traction (the rear rolls free; references since 2.65 s):
+    # throttle released at 5.05 s (the load moves forward), brake 6.05-7.55
+    ("brake-release", "dead"): 5.5, ("brake-release", "stuck"): 5.5,
+    ("brake-release", "in-g"): 5.5, ("brake-release", "reversed"): 5.5,
+    ("brake-release", "offset"): 4.7,
 }
-ONSET = {"dry-lock": 0.9, "brake-release": 3.0}
+ONSET = {"dry-lock": 0.9, "brake-release": 4.3}
 #: How long [s] after the fault is found the estimates may still carry it: found by the
 #: reference, the chassis row restarts from the free wheels' speed and settles.
 SETTLE = 0.5

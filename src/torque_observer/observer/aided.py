@@ -493,7 +493,8 @@ class AxCheck:
         #: since when every sample has had a free-rolling reference [s] (inf: not now)
         self.t_ref0 = t_ref0
         #: the filter's sum of grade and offset, low-passed over :data:`SUM_TIME` [m/s^2]
-        #: (NaN: the start's sum has not settled yet)
+        #: (NaN: not kept now: the references have not lasted :data:`SPIN_TIME`, or the
+        #: start's sum has not settled)
         self.sum_lp = sum_lp
 
 
@@ -514,8 +515,8 @@ def check_step(
     and grade's walks: the filter's covariance) plus :data:`REF_FLOOR` on every sample for
     :data:`REF_BAD_TIME` (wheels behind the filter only after :data:`SPIN_TIME` of references);
     and the filter's sum of grade and offset leaving its low-pass by more than
-    :data:`SUM_STEP` times ``offset_sigma`` (a step of the offset the filter would otherwise
-    take as grade). Then the fault is latched: the caller runs as without the accelerometer,
+    :data:`SUM_STEP` times ``offset_sigma`` once the references have lasted :data:`SPIN_TIME`
+    (a step of the offset the filter would otherwise take as grade). Then the fault is latched: the caller runs as without the accelerometer,
     and the filter goes on, unused, re-anchored to ``vx`` with the grade and offset it had
     before at each new contradiction. It is released once every sample for
     :data:`CLEAR_TIME` has had a consistent reference."""
@@ -527,10 +528,13 @@ def check_step(
     bound = REF_SIGMAS * new.innov_sd + REF_FLOOR
     bad = ref and (ahead > bound or (ahead < -bound and t - t_ref0 >= SPIN_TIME))
     t_bad = (c.t_bad if c.t_bad < t else t) if bad else math.inf
-    # the sum of grade and offset against its low-pass, once the start's sum has settled
+    # the sum of grade and offset against its low-pass, kept while the references have lasted
+    # SPIN_TIME (before, the sum takes the filter's own speed error back from a lock through
+    # them) and the start's sum has settled
     total = new.gam + new.off
-    sum_lp = c.sum_lp
-    if t - new.t0 >= 2.0 * a.grade_settle:
+    sum_lp = math.nan
+    if ref and t - t_ref0 >= SPIN_TIME and t - new.t0 >= 2.0 * a.grade_settle:
+        sum_lp = c.sum_lp
         sum_lp = total if sum_lp != sum_lp else sum_lp + h / (SUM_TIME + h) * (total - sum_lp)
     jump = total - sum_lp if sum_lp == sum_lp else 0.0
     if (new.contra or t - t_bad >= REF_BAD_TIME
