@@ -340,22 +340,24 @@ FAULTS = {
 #: reference; wheels behind the faulty filter's speed count only after ``aided.SPIN_TIME`` of
 #: references, as they may be spinning up).
 FAULT_CASES = {
-    # DRY_LOCK run to 6 s: pedal from 1.0 s, released at 2.6 s; references again from 2.7 s
-    ("dry-lock", "dead"): 1.5, ("dry-lock", "stuck"): 1.5, ("dry-lock", "in-g"): 1.5,
-    ("dry-lock", "reversed"): 1.5, ("dry-lock", "offset"): 4.6,
+    # DRY_LOCK_ON: pedal from 3.5 s, released at 5.1 s; references again from 5.2 s
+    ("dry-lock", "dead"): 4.0, ("dry-lock", "stuck"): 4.0, ("dry-lock", "in-g"): 4.0,
+    ("dry-lock", "reversed"): 4.0, ("dry-lock", "offset"): 7.1,
     # brake-release from 4.3 s, in traction (the rear rolls free; references since 2.65 s):
     # throttle released at 5.05 s (the load moves forward), brake 6.05-7.55
     ("brake-release", "dead"): 5.5, ("brake-release", "stuck"): 5.5,
     ("brake-release", "in-g"): 5.5, ("brake-release", "reversed"): 5.5,
     ("brake-release", "offset"): 4.7,
 }
-ONSET = {"dry-lock": 0.9, "brake-release": 4.3}
+ONSET = {"dry-lock": 3.4, "brake-release": 4.3}
 #: How long [s] after the fault is found the estimates may still carry it: found by the
 #: reference, the chassis row restarts from the free wheels' speed and settles.
 SETTLE = 0.5
-#: DRY_LOCK, coasting on to 6 s: the references after the release last past ``SPIN_TIME``.
-DRY_LOCK_ON = {**DRY_LOCK, "duration": 6.0,
-               "driver": {"type": "script", "pedal": DRY_LOCK["driver"]["pedal"] + [[6.0, 0]]}}
+#: DRY_LOCK with 2.5 s more coasting before the pedal (the filter's sum of grade and offset
+#: settles and is kept first) and coasting on to the end (the references after the release
+#: last past ``aided.SPIN_TIME``).
+DRY_LOCK_ON = {**DRY_LOCK, "duration": 8.5, "driver": {"type": "script", "pedal": [
+    [0, 0]] + [[t + 2.5, f] for t, f in DRY_LOCK["driver"]["pedal"][1:]] + [[8.5, 0]]}}
 
 
 @cache

@@ -94,10 +94,12 @@ REF_BAD_TIME: Final = 0.2
 SPIN_TIME: Final = 1.5
 #: The filter's sum of grade and offset is low-passed over this time [s] ...
 SUM_TIME: Final = 2.0
-#: ... and may leave it by this many times ``offset_sigma``: twice the offset's whole range
-#: (the offset walks ten times slower than the grade), 6 % of grade within ~2 s (0.3 m/s^2 of
-#: ``offset_sigma``), more than a road's vertical curve gives at speed.
-SUM_STEP: Final = 2.0
+#: ... and may leave it by this much [m/s^2]: more than the offset's whole stated range
+#: (0.6 m/s^2 uncalibrated; it walks ten times slower than the grade), 10 % of grade within
+#: a gap in the references and 2 s, which no road gives, and more than the filter's own speed
+#: error from a lock takes back through the references (0.72 on the icy road without the
+#: ceiling).
+SUM_STEP: Final = 1.0
 #: A faulty accelerometer is taken back after this long [s] of consistent references.
 CLEAR_TIME: Final = 5.0
 
@@ -492,9 +494,8 @@ class AxCheck:
         self.off0 = off0
         #: since when every sample has had a free-rolling reference [s] (inf: not now)
         self.t_ref0 = t_ref0
-        #: the filter's sum of grade and offset, low-passed over :data:`SUM_TIME` [m/s^2]
-        #: (NaN: not kept now: the references have not lasted :data:`SPIN_TIME`, or the
-        #: start's sum has not settled)
+        #: the filter's sum of grade and offset, low-passed over :data:`SUM_TIME` while the
+        #: references have lasted :data:`SPIN_TIME`, held otherwise [m/s^2] (NaN: not yet)
         self.sum_lp = sum_lp
 
 
@@ -515,10 +516,11 @@ def check_step(
     and grade's walks: the filter's covariance) plus :data:`REF_FLOOR` on every sample for
     :data:`REF_BAD_TIME` (wheels behind the filter only after :data:`SPIN_TIME` of references);
     and the filter's sum of grade and offset leaving its low-pass by more than
-    :data:`SUM_STEP` times ``offset_sigma`` once the references have lasted :data:`SPIN_TIME`
-    (a step of the offset the filter would otherwise take as grade). Then the fault is latched: the caller runs as without the accelerometer,
-    and the filter goes on, unused, re-anchored to ``vx`` with the grade and offset it had
-    before at each new contradiction. It is released once every sample for
+    :data:`SUM_STEP` once the references have lasted :data:`SPIN_TIME` (a step of the offset
+    the filter would otherwise take as grade). Then the fault is latched: the caller runs as
+    without the accelerometer, and the filter goes on, unused, re-anchored to ``vx`` with the
+    grade and offset it had before at each new contradiction. It is released once every
+    sample for
     :data:`CLEAR_TIME` has had a consistent reference."""
     innov = new.innov
     ref = innov == innov
@@ -528,17 +530,16 @@ def check_step(
     bound = REF_SIGMAS * new.innov_sd + REF_FLOOR
     bad = ref and (ahead > bound or (ahead < -bound and t - t_ref0 >= SPIN_TIME))
     t_bad = (c.t_bad if c.t_bad < t else t) if bad else math.inf
-    # the sum of grade and offset against its low-pass, kept while the references have lasted
-    # SPIN_TIME (before, the sum takes the filter's own speed error back from a lock through
-    # them) and the start's sum has settled
+    # the sum of grade and offset against its low-pass, which moves and is tested only while
+    # the references have lasted SPIN_TIME, and once the start's sum has settled
     total = new.gam + new.off
-    sum_lp = math.nan
+    sum_lp = c.sum_lp
+    jump = 0.0
     if ref and t - t_ref0 >= SPIN_TIME and t - new.t0 >= 2.0 * a.grade_settle:
-        sum_lp = c.sum_lp
+        jump = total - sum_lp if sum_lp == sum_lp else 0.0
         sum_lp = total if sum_lp != sum_lp else sum_lp + h / (SUM_TIME + h) * (total - sum_lp)
-    jump = total - sum_lp if sum_lp == sum_lp else 0.0
     if (new.contra or t - t_bad >= REF_BAD_TIME
-            or (jump if jump >= 0.0 else -jump) > SUM_STEP * a.offset_sigma):
+            or (jump if jump >= 0.0 else -jump) > SUM_STEP):
         gam0, off0 = (c.gam0, c.off0) if c.fault else (prev.gam, prev.off)
         shadow = AidState(
             vx, gam0, new.p_vv, new.p_vg, new.p_gg, t, vx, 0.0, math.inf, off0,
