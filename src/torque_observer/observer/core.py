@@ -37,7 +37,7 @@ from .drivetrain import NONE_FREE, LoopStep, free_rolling, speed_loop
 from .hold import advance, hold
 from .params import Bool4, Floats, Params, VehicleParams
 from .smoother import Smoothed, raw_torques, smooth
-from .state import Estimate, State
+from .state import Estimate, LoopState, State
 
 
 def _clip_fz(p: Params, load: Sequence[float]) -> list[float]:
@@ -129,10 +129,12 @@ def step(
             aid = new_aid
         elif not c0.fault and loop.vref == loop.vref:
             # found now, with free-rolling wheels: their speed is the car's, the chassis row's
-            # may carry the faulty aiding (its grade, or its speed past a ceiling): restart
-            # from it, as the loop does when the wheels run ahead (degraded while it settles)
-            loop = LoopStep(loop.vref, t, True, loop.corr, loop.loop, loop.scale, loop.vref,
-                            loop.radius)
+            # may carry the faulty aiding (its grade, or its speed past a ceiling), and the
+            # loop's bias what it took of that grade: restart both from the wheels, as the loop
+            # does when they run ahead (degraded while it settles)
+            lp = loop.loop
+            loop = LoopStep(loop.vref, t, True, loop.corr, LoopState(0.0, 0.0, lp.t_free, lp.t_ref),
+                            loop.scale, loop.vref, loop.radius)
     if aid is not None:
         gam = grade_force(p.aid, aid)
         cap = aid.cap
