@@ -167,6 +167,13 @@ def start(a: AidParams, vx: float, t: float) -> AidState:
                     0.0, 0.0, 0.0, a.grade_prior * a.grade_prior, t)
 
 
+def speed_rate(m: VehicleParams, a: AidParams, ax: float, gam: float, off: float) -> float:
+    """``dvx/dt`` [m/s^2] the accelerometer's reading ``ax`` [m/s^2] says, with the filter's
+    grade ``gam`` and offset ``off``: the model of the module docstring solved for it,
+    ``(ax - offset) / (1 + pitch_gain) - gam - off``."""
+    return (ax - a.offset) * (1.0 / (1.0 + m.pitch_gain)) - gam - off
+
+
 def aided_step(
     m: VehicleParams,
     a: AidParams,
@@ -187,7 +194,7 @@ def aided_step(
     """
     c = 1.0 / (1.0 + m.pitch_gain)
     # predict: vx += h ((ax - offset) c - gam - off); F = [[1, -h, -h], [0, 1, 0], [0, 0, 1]]
-    acc = (0.5 * (ax + ax_prev) - a.offset) * c - s.gam - s.off
+    acc = speed_rate(m, a, 0.5 * (ax + ax_prev), s.gam, s.off)
     v = s.vx + h * acc
     v_kin = s.v_kin + h * acc
     gam, off = s.gam, s.off
@@ -231,12 +238,7 @@ def aided_step(
         v_kin = v
         doubt = False
         if fs == fs:
-            if share_ref != share_ref:
-                share_ref, ax_ref = fs, ax
-            else:
-                k = h / (REF_TIME + h)
-                share_ref += k * (fs - share_ref)
-                ax_ref += k * (ax - ax_ref)
+            share_ref, ax_ref = _follow_loads(share_ref, ax_ref, fs, ax, h, REF_TIME)
     av = v if v >= 0.0 else -v
     share = s.law_share
     cap = s.cap
@@ -244,12 +246,7 @@ def aided_step(
     # accelerometer's plausibility (:func:`check_step`)
     share_lp, ax_lp = s.share_lp, s.ax_lp
     if fs == fs:
-        if share_lp != share_lp:
-            share_lp, ax_lp = fs, ax
-        else:
-            k = h / (PITCH_TIME + h)
-            share_lp += k * (fs - share_lp)
-            ax_lp += k * (ax - ax_lp)
+        share_lp, ax_lp = _follow_loads(share_lp, ax_lp, fs, ax, h, PITCH_TIME)
     contra = _contradicted(ax_lp, c, share_lp, share_ref, ax_ref, True)
     # the ceiling's guard takes the sample as it is: a lock is over in a second, the pitch
     # mode's low-pass would let a faulty sensor set a ceiling first; a sound one that trips
@@ -377,6 +374,18 @@ def _contradicted(
     if moved < -TRANSFER_MARGIN:
         return seen < -(moved + TRANSFER_MARGIN)
     return False
+
+
+def _follow_loads(
+    share: float, ax_: float, fs: float, ax: float, h: float, tau: float
+) -> tuple[float, float]:
+    """The front load share ``share`` [-] and the accelerometer's ``ax_`` [m/s^2] beside it,
+    low-passed together with time constant ``tau`` [s] towards this sample's ``fs`` and ``ax``
+    over ``h`` [s]; from the sample itself while they have none (NaN)."""
+    if share != share:
+        return fs, ax
+    k = h / (tau + h)
+    return share + k * (fs - share), ax_ + k * (ax - ax_)
 
 
 def _front_share(fz: Floats) -> float:

@@ -29,7 +29,16 @@ from collections.abc import Sequence
 from typing import Protocol, SupportsFloat
 
 from ..model import loaded_radius, reading_lag, rolling_moment, rolling_radius
-from .aided import CHECK_OK, AidState, AxCheck, aided_step, check_step, grade_force, start
+from .aided import (
+    CHECK_OK,
+    AidState,
+    AxCheck,
+    aided_step,
+    check_step,
+    grade_force,
+    speed_rate,
+    start,
+)
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
@@ -271,7 +280,7 @@ def _speed_rate(p: Params, s: State, accel: float) -> float:
     ax = s.ax
     if aid is None or ax is None:
         return accel
-    return (ax - p.aid.offset) / (1.0 + p.vehicle.pitch_gain) - aid.gam - aid.off
+    return speed_rate(p.vehicle, p.aid, ax, aid.gam, aid.off)
 
 
 def is_degraded(p: Params, s: State) -> bool:
