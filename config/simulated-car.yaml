@@ -18,6 +18,7 @@ vehicle:
 tire:                       # fitted by torque-observer calibrate on the simulator's brake-release run
   front: {c1: 2.36055, c2: 9.6587, c3: 0.51089}
   rear: {c1: 1.46739, c2: 14.0284, c3: 0.51350}
+  calibrated_timing: {latency: 0, window: 0, teeth: 0}  # fitted without a wheel-speed lag (observer.wheel_speed_timing)
 
 observer:
   theta: 100.0              # 1/s, the sweep's best with the 48-tooth wheel (docs/results.md)

@@ -97,7 +97,11 @@ def test_nominal_braking_speed_meets_its_target_once_the_lag_is_aligned():
     tree = read_yaml(CAR)
     for name in ("calibrated-lag", "accelerometer"):
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    plain = compute_metrics(run_scenario("nominal-braking", parse_config(tree, str(CAR))))
+    # the mismatch a configuration refuses (tire.calibrated_timing), made here on purpose to
+    # measure what the timing does: the lag-fitted law with no timing set
+    mismatched = {**tree, "tire": {k: v for k, v in tree["tire"].items()
+                                   if k != "calibrated_timing"}}
+    plain = compute_metrics(run_scenario("nominal-braking", parse_config(mismatched, str(CAR))))
     tree = merge(tree, read_yaml(OVERLAYS / "wheel-speed-lag.yaml"))
     aligned = compute_metrics(run_scenario("nominal-braking", parse_config(tree, str(CAR))))
     assert plain.speed_max > 0.045, plain.speed_max

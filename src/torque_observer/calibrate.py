@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import Config
+from .config import Config, WheelSpeedTiming
 from .errors import CalibrationError, TorqueObserverError
 from .files import save_png
 from .model import (
@@ -265,6 +265,8 @@ class Fit:
     prior_r2: float
     rolling_radius_factor: float = ROLLING_RADIUS_FACTOR  #: [-] of eq. 4
     fit_factor: bool = False
+    #: the ``observer.wheel_speed_timing`` the readings were paired with (None: the drives' differ)
+    timing: WheelSpeedTiming | None = None
     # for plots
     slip: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4)))
     mu: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 4)))
@@ -288,6 +290,10 @@ class Fit:
         lines.append("tire:")
         for name, law in (("front", self.front), ("rear", self.rear)):
             lines.append(f"  {name}: {{c1: {law.c1:.5f}, c2: {law.c2:.4f}, c3: {law.c3:.5f}}}")
+        if self.timing is not None:
+            t = self.timing
+            lines.append(f"  calibrated_timing: {{latency: {t.latency:g}, window: {t.window:g}, "
+                         f"teeth: {t.teeth}}}  # observer.wheel_speed_timing of the fit")
         if tuning is not None:
             lines += [f"observer:  # for the measured wheel-speed noise {tuning.sigma:.4f} rad/s "
                       f"(docs/design.md, \"Tuning from the wheel-speed noise\")",
@@ -463,6 +469,7 @@ def fit_drives(
         rms_axle.append(float(np.sqrt(np.mean(ra**2))) if ra.size else math.nan)
         r2_axle.append(_r2(ra, ya) if ra.size else math.nan)
     stacked = [slip_mu(sol.x, p) for p in prep]
+    timings = {c.observer.wheel_speed_timing for _, c, _ in drives}
     return Fit(
         front=f, rear=r, free_radius=prior.vehicle.free_radius * rel,
         vertical_stiffness=prior.vehicle.vertical_stiffness,
@@ -473,6 +480,7 @@ def fit_drives(
         prior_rms=float(np.sqrt(np.mean(prior_res**2))), prior_r2=_r2(prior_res, mu0_used),
         slip=np.vstack([g for g, _ in stacked]), mu=np.vstack([m for _, m in stacked]),
         used=np.vstack([p[4] for p in prep]),
+        timing=timings.pop() if len(timings) == 1 else None,
     )
 
 
@@ -493,6 +501,10 @@ def apply_fit(tree: Mapping[str, Any], result: Fit) -> dict[str, Any]:
         "front": {"c1": result.front.c1, "c2": result.front.c2, "c3": result.front.c3},
         "rear": {"c1": result.rear.c1, "c2": result.rear.c2, "c3": result.rear.c3},
     }
+    if result.timing is not None:
+        t = result.timing
+        data["tire"]["calibrated_timing"] = {"latency": t.latency, "window": t.window,
+                                             "teeth": t.teeth}
     veh = dict(data.get("vehicle") or {})
     if result.fit_radius:
         veh["free_radius"] = result.free_radius

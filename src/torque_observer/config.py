@@ -64,6 +64,9 @@ class TireConfig:
     front: Burckhardt
     rear: Burckhardt
     surface: str | None = None
+    #: ``tire.calibrated_timing``: the ``observer.wheel_speed_timing`` the law was fitted with
+    #: (``calibrate`` writes it); None when not known (a preset, or a law from elsewhere)
+    calibrated_timing: WheelSpeedTiming | None = None
 
     @property
     def per_wheel(self) -> tuple[Burckhardt, Burckhardt, Burckhardt, Burckhardt]:
@@ -296,6 +299,12 @@ def _read_burckhardt(r: Reader) -> Burckhardt | None:
     return None
 
 
+def _read_calibrated_timing(r: Reader) -> WheelSpeedTiming | None:
+    """``tire.calibrated_timing``, when given: the wheel-speed timing the law was fitted with."""
+    return _read_wheel_speed_timing(r.sub("calibrated_timing")) if r.has("calibrated_timing") \
+        else None
+
+
 def _read_tire(r: Reader) -> TireConfig:
     if r.has("front") or r.has("rear"):
         axles = {}
@@ -310,16 +319,38 @@ def _read_tire(r: Reader) -> TireConfig:
             if r.has(k):
                 r.raw(k)
                 r.error(k, "give per-axle laws (front/rear) or one law, not both")
+        timing = _read_calibrated_timing(r)
         r.finish()
-        return TireConfig(front=axles["front"] or _NAN_LAW, rear=axles["rear"] or _NAN_LAW)
+        return TireConfig(front=axles["front"] or _NAN_LAW, rear=axles["rear"] or _NAN_LAW,
+                          calibrated_timing=timing)
     law = _read_burckhardt(r)
     if law is None:
         if r.present:
             r.error("", "needs surface (one of " + ", ".join(SURFACES) + ") or c1, c2, c3")
         law = _NAN_LAW
     surface = r.data.get("surface") if isinstance(r.data.get("surface"), str) else None
+    timing = _read_calibrated_timing(r)
     r.finish()
-    return TireConfig(front=law, rear=law, surface=surface)
+    return TireConfig(front=law, rear=law, surface=surface, calibrated_timing=timing)
+
+
+def _check_law_timing(tire: TireConfig, observer: ObserverConfig,
+                      errors: list[tuple[str, str]]) -> None:
+    """A law fitted with one wheel-speed timing has the difference from another in it: fitted
+    without the readings' lag it has absorbed that lag as slip, and moving the published speed
+    over the lag as well counts it twice (docs/design.md s.7, "The wheel speeds' lag"). So the
+    law's and the observer's timing must be the same."""
+    law, car = tire.calibrated_timing, observer.wheel_speed_timing
+    bad = ("tire.calibrated_timing.", "observer.wheel_speed_timing.")
+    if law is None or law == car or any(k.startswith(bad) for k, _ in errors):
+        return  # nothing to compare, or one of the two already reported as wrong
+
+    def text(t: WheelSpeedTiming) -> str:
+        return f"latency {t.latency:g} s, window {t.window:g} s, teeth {t.teeth}"
+
+    errors.append(("tire.calibrated_timing",
+                   f"the law was calibrated with {text(law)} but observer.wheel_speed_timing "
+                   f"is {text(car)}: calibrate the law again with this timing"))
 
 
 def _read_wheel_speed_timing(r: Reader) -> WheelSpeedTiming:
@@ -427,6 +458,7 @@ def parse_config(data: Any, source: str | None = None) -> Config:
     plausibility = _read_plausibility(root.sub("plausibility"))
     extra = {name: reader(root.sub(name)) for name, reader in SECTIONS.items()}
     root.finish()
+    _check_law_timing(tire, observer, errors)
     if errors:
         raise ConfigError(errors, source)
     return Config(vehicle=vehicle, tire=tire, observer=observer, plausibility=plausibility,

@@ -189,3 +189,33 @@ def test_new_keys_go_inside_their_section(tmp_path):
     assert "  front: {c1: 1.2, c2: 20.0, c3: 0.5}" in lines
     assert any(re.fullmatch(r"  theta: 90.0 +# mine", line) for line in lines)  # comment kept
     assert load_config(car).observer.theta == 90.0
+
+
+def test_the_law_carries_its_timing_and_a_car_with_another_is_refused(run, tmp_path, capsys):
+    """The snippet names the wheel-speed timing the fit paired the readings with; a law fitted
+    without the readings' lag has absorbed it, so a configuration that sets a lag beside that
+    law is refused, naming ``tire.calibrated_timing``, and one that sets the same
+    timing the law was fitted with is accepted."""
+    log, truth = run
+    lag = {"observer": {"wheel_speed_timing": {"latency": 0.001, "window": 0.005, "teeth": 48}}}
+    lag_file = tmp_path / "lag.yaml"
+    lag_file.write_text(yaml.safe_dump(lag), encoding="utf-8")
+    plain, timed = tmp_path / "plain.yaml", tmp_path / "timed.yaml"
+    assert _calibrate(capsys, str(log), "--truth", str(truth), "-o", str(plain))[0] == 0
+    assert _calibrate(capsys, str(log), "--truth", str(truth), "--overlay", str(lag_file),
+                      "-o", str(timed))[0] == 0
+    assert yaml.safe_load(plain.read_text())["tire"]["calibrated_timing"] == {
+        "latency": 0, "window": 0, "teeth": 0}
+    assert yaml.safe_load(timed.read_text())["tire"]["calibrated_timing"] == lag["observer"][
+        "wheel_speed_timing"]
+    assert load_config(DEFAULT_CONFIG, [plain]).tire.calibrated_timing is not None
+    assert load_config(DEFAULT_CONFIG, [timed, lag_file]).observer.wheel_speed_timing.teeth == 48
+    capsys.readouterr()
+    rc = main(["check-config", str(DEFAULT_CONFIG), "--overlay", str(plain),
+               "--overlay", str(lag_file)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc != 0
+    assert "tire.calibrated_timing: the law was calibrated with latency 0 s" in err[0], err
+    assert err[1:] == ["1 error(s)"], err
+    # and the other way round: a lag-fitted law on a car that sets no timing
+    assert main(["check-config", str(DEFAULT_CONFIG), "--overlay", str(timed)]) != 0

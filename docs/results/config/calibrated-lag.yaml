@@ -5,6 +5,7 @@ vehicle:
 tire:
   front: {c1: 2.50000, c2: 8.5834, c3: 0.49420}
   rear: {c1: 1.78513, c2: 10.4435, c3: 0.50994}
+  calibrated_timing: {latency: 0.001, window: 0.005, teeth: 48}  # observer.wheel_speed_timing of the fit
 observer:  # for the measured wheel-speed noise 0.0405 rad/s (docs/design.md, "Tuning from the wheel-speed noise")
   theta: 100
   smoothing: 0.05

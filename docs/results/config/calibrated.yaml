@@ -5,3 +5,4 @@ vehicle:
 tire:
   front: {c1: 2.36055, c2: 9.6587, c3: 0.51089}
   rear: {c1: 1.46739, c2: 14.0284, c3: 0.51350}
+  calibrated_timing: {latency: 0, window: 0, teeth: 0}  # observer.wheel_speed_timing of the fit
