@@ -291,20 +291,24 @@ def send_realtime(
     *,
     stop: threading.Event | None = None,
     speed: float = 1.0,
+    start: float | None = None,
 ) -> SendStats:
     """Send the frames on ``bus`` at their timestamps / ``speed`` on absolute monotonic deadlines.
 
     Deadlines are ``start + timestamp / speed`` from one ``time.perf_counter()`` origin, so the
-    pacing does not drift; a late frame is sent at once and counted. Send errors
-    (:class:`can.CanError`, e.g. ENOBUFS) are counted and the frame is dropped. ``stop`` ends the
-    run early.
+    pacing does not drift; a late frame is sent at once and counted. ``start`` [s, on
+    ``time.perf_counter()``]: that origin, for a caller that times the run from the same
+    instant (a thread may start late: its first frames are then late, and counted); default
+    5 ms from the call. Send errors (:class:`can.CanError`, e.g. ENOBUFS) are counted and the
+    frame is dropped. ``stop`` ends the run early.
     """
     if not speed > 0 or not math.isfinite(speed):
         raise ScenarioError(f"speed must be a positive real-time factor, got {speed!r}")
     stats = SendStats()
     out = FrameIO(bus)  # lean on SocketCAN, as the daemon's
     errs: list[float] = []
-    start = time.perf_counter() + 0.005
+    if start is None:
+        start = time.perf_counter() + 0.005
     for m in traffic.messages:
         due = start + m.timestamp / speed
         while True:

@@ -69,7 +69,11 @@ def run_live(
     run = LiveRun()
     done = threading.Event()
     result: dict[str, Any] = {}
-    origin = time.monotonic_ns() + 5_000_000  # send_realtime starts 5 ms after it is called
+    # the injector's schedule and the scenario clock from one instant, 5 ms ahead: timed from
+    # the injector thread's own start instead, a thread that starts late under load would shift
+    # every frame against the scenario clock, and the scores by that shift times the deceleration
+    start = time.perf_counter() + 0.005
+    origin = time.monotonic_ns() + 5_000_000
 
     def clock() -> int:
         return int(origin + (time.monotonic_ns() - origin) * speed)
@@ -79,7 +83,7 @@ def run_live(
 
     def inject() -> None:
         try:
-            result["stats"] = send_realtime(tx, traffic, stop=stop, speed=speed)
+            result["stats"] = send_realtime(tx, traffic, stop=stop, speed=speed, start=start)
         finally:
             done.set()
 

@@ -72,6 +72,36 @@ def live_figures(cfg, traffic, channel):
     return run, accuracy(tick_rows(run.ticks), traffic.truth)
 
 
+#: Preconditions of a meaningful live run (as tests/daemon/test_udp_multicast.py's): the
+#: injector thread's send lateness against its schedule (a virtual bus stamps a frame when it
+#: is sent, so lateness is timestamp error) and the daemon's tick rate.
+MAX_LATE_MEAN_MS = 5.0
+MAX_LATE_P99_MS = 30.0
+MIN_TICK_SHARE = 0.9  #: of observer.rate_hz over the scenario
+
+
+def on_time(run, cfg, traffic, figures: str) -> None:
+    """Fail with a precondition message, not an accuracy figure, when the machine was too
+    loaded for the run to mean anything: the injector late, frames lost, or the daemon's
+    ticks short of its rate."""
+    s = run.injector
+    problems = []
+    if s is None or s.sent != len(traffic.messages):
+        problems.append(f"injector sent {None if s is None else s.sent} of "
+                        f"{len(traffic.messages)} frames")
+    elif s.mean_error * 1e3 > MAX_LATE_MEAN_MS or s.p99_error * 1e3 > MAX_LATE_P99_MS:
+        problems.append(f"injector late: mean {s.mean_error * 1e3:.1f} ms (<= "
+                        f"{MAX_LATE_MEAN_MS}), p99 {s.p99_error * 1e3:.1f} ms (<= "
+                        f"{MAX_LATE_P99_MS})")
+    rate = len(run.ticks) / traffic.duration
+    if rate < MIN_TICK_SHARE * cfg.observer.rate_hz:
+        problems.append(f"daemon ticked {rate:.1f}/s (>= "
+                        f"{MIN_TICK_SHARE * cfg.observer.rate_hz:g})")
+    if problems:
+        pytest.fail("precondition not met (machine too loaded; not an observer result): "
+                    + "; ".join(problems) + f" [for information: {figures}]")
+
+
 @pytest.fixture(scope="module")
 def replayed(cfg, db, traffic):
     return replay_figures(cfg, db, traffic)
@@ -88,9 +118,9 @@ def report(name: str, e: Accuracy) -> str:
         f", coverage {e.coverage:.3f}")
 
 
-def test_live_speed_within_0_1_m_s(live, replayed, traffic):
+def test_live_speed_within_0_1_m_s(cfg, live, replayed, traffic):
     run, e = live
-    assert run.injector.sent == len(traffic.messages)
+    on_time(run, cfg, traffic, report("live", e))
     assert e.coverage > replayed.coverage - 0.05, report("live", e)
     assert e.speed_mae < 0.1, report("live", e)
 
@@ -102,16 +132,20 @@ ADDED = {"replay": 1.0, "live": 2.0}
 
 
 @pytest.mark.parametrize("path", ["live", "replay"])
-def test_daemon_adds_little_to_the_observers_own_error(path, live, replayed, ideal):
+def test_daemon_adds_little_to_the_observers_own_error(path, cfg, traffic, live, replayed,
+                                                       ideal):
     e = live[1] if path == "live" else replayed
+    if path == "live":
+        on_time(live[0], cfg, traffic, report(path, e))
     for w, wa, wi in zip(WHEELS, e.wheels, ideal.wheels, strict=True):
         assert wa.torque_pct <= wi.torque_pct + ADDED[path], (
             w + ": " + report(path, e) + " vs " + report("ideal", ideal))
     assert abs(e.speed_mae - ideal.speed_mae) < 0.03
 
 
-def test_replay_gives_the_live_figures(live, replayed):
-    _, e = live
+def test_replay_gives_the_live_figures(cfg, traffic, live, replayed):
+    run, e = live
+    on_time(run, cfg, traffic, report("live", e))
     for wl, wr in zip(e.wheels, replayed.wheels, strict=True):
         assert abs(wl.torque_pct - wr.torque_pct) < ADDED["live"], report("live", e)
     assert abs(e.speed_mae - replayed.speed_mae) < 0.03
@@ -158,10 +192,12 @@ def live_calibrated(calibrated, traffic):
 
 @pytest.mark.parametrize("path", ["replay", "live"])
 def test_issue_target_torque_within_1_percent_of_peak_and_speed_0_1(
-        path, replayed_calibrated, live_calibrated):
+        path, calibrated, traffic, replayed_calibrated, live_calibrated):
     """The issue's figures with the calibrated car: every wheel's torque MAE once braking is
     established <= 1 % of its peak, speed MAE <= 0.1 m/s, decoded from the output frames."""
     e = live_calibrated[1] if path == "live" else replayed_calibrated
+    if path == "live":
+        on_time(live_calibrated[0], calibrated, traffic, report(path, e))
     assert e.worst_torque_pct <= 1.0, report(path, e)
     assert e.speed_mae <= 0.1 and e.speed_max <= 0.1, report(path, e)
 
@@ -205,3 +241,25 @@ def test_injector_frames_pass_input_e2e_checks(db, traffic):
     assert core.loads.accepted > 700 and core.brake is not None and core.brake.accepted > 350
     assert core.stats.e2e_errors == 0
 
+
+
+def test_a_late_injector_thread_does_not_shift_the_live_scores(calibrated, traffic,
+                                                               monkeypatch):
+    """The injector thread starting 30 ms late (a loaded machine) must not move the scenario
+    clock against the frames: the schedule is run_live's, so its first frames go out late and
+    are counted, and the scores stay those of an on-time run. Timed from the thread's own start,
+    every frame would be 30 ms behind the scenario clock: ~0.2 m/s of speed in the stop."""
+    import time
+
+    import torque_observer.inject as inject
+
+    real = inject.send_realtime
+
+    def late(*args, **kwargs):
+        time.sleep(0.03)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(inject, "send_realtime", late)
+    run, e = live_figures(calibrated, traffic, "to-test-e2e-late-start")
+    assert run.injector.late >= 5  # the first 30 ms of frames, sent at once
+    assert e.speed_mae < 0.03, report("live, injector 30 ms late", e)
