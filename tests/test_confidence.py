@@ -53,3 +53,22 @@ def test_without_the_accelerometer_the_rear_is_not_the_fronts_scale():
     assert worn.sigma_ratio[1] <= 3.0, worn.sigma_ratio
     wet = metrics("wet-mixed-drive", "friction")
     assert max(wet.beyond_2sigma) <= 5.0, wet.beyond_2sigma
+
+
+@pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
+def test_without_the_accelerometer_an_unseen_grade_is_covered(scenario):
+    """Without the accelerometer an 8 % grade is unseen in the braking: the kinematics put its
+    force on the braked axles (the fronts ~120 N m off). The loop's bias at the last speed
+    reference measured it; held into the braking it keeps the fronts within 2 sigma (58-64 %
+    beyond before) without over-stating them."""
+    m = metrics(scenario)
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
+
+
+def test_without_the_accelerometer_a_radius_error_is_covered():
+    """The driven axle's 2 % radius error (radius adaptation off) is a bias of 0.25 g in the
+    cruise; held (up to a 10 % grade's force) it covers the braking's errors, 15-18 % beyond
+    2 sigma before."""
+    m = metrics("worn-front-radius")
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma

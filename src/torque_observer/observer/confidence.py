@@ -1,7 +1,7 @@
 """How far to trust an estimate (project): a torque uncertainty per axle and a mismatch flag.
 
 Not in the seed. One wheel's torque is ``T = Iw domega/dt + Rl Fx + M_rr``; its error comes
-from four sources, taken as independent (docs/design.md s.7):
+from five sources, taken as independent (docs/design.md s.7):
 
 * **noise** of the estimate itself (the wheel-speed noise through the high gain): the running
   RMS of the raw torque about its own low-pass, per axle;
@@ -16,6 +16,13 @@ from four sources, taken as independent (docs/design.md s.7):
   filter's own grade uncertainty plus what its offset leaves (``offset_sigma``); without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
   bias holds the grade only while it has one);
+* **the bias held** without the accelerometer: the loop's bias at the last speed reference
+  [N] (up to :data:`HELD_GRADE` of the car's weight) is an unseen grade or the driven axle's
+  law error, not told apart; the bias decays in the braking, its cause does not, and the
+  kinematics put a grade's force on the axles as they brake: each wheel takes
+  ``Rl |B_ref| |Fx| / sum|Fx|``, ramped in over ``reference_age`` like the grade term. (The
+  wheel loads tell the tyres' total force, but only against the static front share: docs/design.md
+  s.7, "Without the accelerometer: the bias held, and what the loads cannot tell".)
 * **lag** of the high-gain observer behind a changing torque, ``|dT/dt| 2 / theta``, with the
   published torque's rate (the raw torque's change from step to step is mostly the wheel-speed
   noise, ``theta h ~ 1``, which the noise term counts already).
@@ -44,6 +51,10 @@ from .state import State
 #: Time constant [s] of the low-pass the noise is measured about, and of its mean square.
 NOISE_TIME: Final = 0.05
 RMS_TIME: Final = 0.5
+#: Without the accelerometer, the loop's bias held into the braking is taken up to this many
+#: g of grade [-] (a 10 % road): beyond it, the bias is the driven axle's law (a radius error:
+#: 0.25 g of phantom traction), which the speed absorbs in braking.
+HELD_GRADE: Final = 0.1
 
 
 @final
@@ -54,7 +65,7 @@ class ConfState:
 
     def __init__(
         self, t: float, low: Floats, ms: tuple[float, float], last: Floats,
-        free_ms: tuple[float, float] = (0.0, 0.0),
+        free_ms: tuple[float, float] = (0.0, 0.0), held: float = 0.0,
     ) -> None:
         self.t = t
         self.low = low  #: low-passed raw torque [N m]
@@ -63,6 +74,9 @@ class ConfState:
         #: per axle, the variance [N^2 m^2] of a free-rolling undriven axle's torques: their
         #: published values' mean square about the known 0; else the axle's whole variance
         self.free_ms = free_ms
+        #: without the accelerometer: the loop's bias [N] at the last speed reference, held
+        #: until the next (a grade or the driven axle's law error, not told apart)
+        self.held = held
 
 
 def start(t: float, torque: Vec4, published: Vec4) -> ConfState:
@@ -141,6 +155,20 @@ def confidence(
     for i in range(4):
         fi: float = f4[i]
         spread += fi if fi >= 0.0 else -fi
+    # without the accelerometer, the bias the loop had at its last reference (an unseen grade
+    # or the driven axle's law, not told apart) is held into the braking: the bias decays
+    # there, its cause stays, and the kinematics put a grade's force on the axles as they brake
+    held = c.held
+    held_f = 0.0
+    if s.aid is None and driven_axle >= 0:
+        ref_age = s.t - s.loop.t_ref
+        if ref_age <= 0.0:
+            bl = s.loop.bias
+            top = HELD_GRADE * m.mass * G
+            held = (bl if bl >= 0.0 else -bl) if (bl if bl >= 0.0 else -bl) < top else top
+        else:
+            ramp = ref_age / c_.reference_age if ref_age < c_.reference_age else 1.0
+            held_f = held * ramp / spread if spread > 0.0 else 0.0
     lag = 2.0 / p.theta
     pub: Floats = published
     fm0: tuple[float, float] = c.free_ms
@@ -170,7 +198,9 @@ def confidence(
             # the published torque's rate: the raw torque's step to step change is mostly the
             # wheel-speed noise (theta h ~ 1), which the noise term counts already
             e_lag = lag * ((y - last) / h if h > 0.0 else 0.0)
-            var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit)
+            e_held = rl * held_f * (fx if fx >= 0.0 else -fx)
+            var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit
+                         + e_held * e_held)
             pub_ms += 0.5 * y * y
         fm: float = fm0[axle]
         if free and axle != driven_axle:
@@ -183,7 +213,7 @@ def confidence(
             fm = var
         free_ms[axle] = fm
         out[axle] = math.sqrt(var + c_.floor * c_.floor)
-    new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]))
+    new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]), held)
     return new, (out[0], out[1]), mismatch
 
 
