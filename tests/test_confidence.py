@@ -7,6 +7,9 @@ simulated car with the accelerometer and the driven axle's friction scale, throu
 replay path (``evaluate.run_scenario``), the observer not told about the road. The three
 scenarios are the ones where sigma over-stated the error: full acceleration's free-rolling
 rear, worn front tyres' undriven rear after the front's scale moved, the wet road's front.
+Without the accelerometer (the `base` run: ``config/simulated-car.yaml`` as it is) the cases
+where sigma was short: an unseen 8 % grade, the driven axle's radius error (docs/design.md
+s.7, "Without the accelerometer: the bias held, and what the loads cannot tell").
 """
 
 from __future__ import annotations

@@ -83,6 +83,10 @@ torque-observer evaluate --no-match-surface $LAG --overlay $R/config/no-lock.yam
 torque-observer evaluate --no-match-surface $LAG --overlay $R/config/friction.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/lock --no-plots
 torque-observer evaluate uphill-stop icy-road --no-match-surface $LAG --overlay $R/config/offset-uphill.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/offset-up --no-plots
 torque-observer evaluate downhill-stop --no-match-surface $LAG --overlay $R/config/offset-downhill.yaml --overlay $R/config/wheel-speed-lag.yaml -o build/lag/offset-down --no-plots
+#     the wheel loads as an accelerometer, and the totals they would check (docs/results.md
+#     "Honest without the accelerometer")
+{ printf '# The wheel loads as an accelerometer, and the totals they would check (2026-12-17)\n\n```sh\npython docs/results/load_transfer.py\n```\n\n'
+  python $R/load_transfer.py; } > $R/profiles/load-transfer.md
 #     the accelerometer's offset against the grade: the 8 % stops with a calibrated offset
 torque-observer evaluate uphill-stop icy-road --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/offset-uphill.yaml -o $R/aiding/offset-up --no-plots
 torque-observer evaluate downhill-stop --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/offset-downhill.yaml -o $R/aiding/offset-down --no-plots
