@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 .DEFAULT_GOAL := venv   # plain `make`: the .venv with torque-observer in .venv/bin
 
 # setup.py compiles the observer package, model.py and the daemon's per-frame modules (e2e.py,
-# decoding.py, plausibility.py, inputs.py, runtime.py: torque_observer/compiled.py)
+# decoding.py, encoding.py, plausibility.py, inputs.py, runtime.py: torque_observer/compiled.py)
 # with mypyc into the source tree (an editable install), so an edit of them rebuilds too;
 # TORQUE_OBSERVER_PURE=1 make venv skips compiling. setup.py falls back to pure Python when the
 # build fails, with a warning that pip -q hides: where the machine can compile (EXPECT_COMPILED
@@ -17,7 +17,8 @@ COMPILED_OK = $(PY) -c "import importlib, sys; from torque_observer import compi
 $(STAMP): pyproject.toml setup.py src/torque_observer/compiled.py src/torque_observer/model.py \
 		$(wildcard src/torque_observer/observer/*.py) src/torque_observer/e2e.py \
 		src/torque_observer/plausibility.py src/torque_observer/inputs.py \
-		src/torque_observer/runtime.py src/torque_observer/decoding.py
+		src/torque_observer/runtime.py src/torque_observer/decoding.py \
+		src/torque_observer/encoding.py
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[test]'

@@ -2,7 +2,8 @@
 
 The group is ``torque_observer.compiled.GROUP``: the ``torque_observer/observer/`` package,
 ``torque_observer/model.py`` (``OBSERVER``) and the daemon's per-frame and per-tick modules
-``e2e.py``, ``decoding.py``, ``plausibility.py``, ``inputs.py`` and ``runtime.py`` (``DAEMON``).
+``e2e.py``, ``decoding.py``, ``encoding.py``, ``plausibility.py``, ``inputs.py`` and
+``runtime.py`` (``DAEMON``).
 
 Everything else about the package is in ``pyproject.toml``. The compiled modules and the pure
 Python sources are one and the same files; the extension is only faster (``README.md``,

@@ -151,8 +151,9 @@ def damaged(messages, every: int = 37):
 @pytest.mark.skipif(not COMPILED, reason="pure install: nothing compiled to compare with")
 def test_compiled_and_pure_replay_the_same_frames():
     """The daemon's per-frame modules (``DAEMON``: E2E check, plausibility, sample-and-hold,
-    sample clock, sample grid, input decode, the Core) compiled and pure: the same output
-    bytes, ticks and drop counts on traffic that takes their fault paths too."""
+    sample clock, sample grid, input decode, the output frames' packing and E2E protection,
+    the Core) compiled and pure: the same output bytes, ticks and drop counts on traffic that
+    takes their fault paths too."""
     from torque_observer.config import load_config as load
     from torque_observer.inject import generate
     from torque_observer.replay import run_replay
@@ -174,6 +175,8 @@ def test_compiled_and_pure_replay_the_same_frames():
     assert not is_compiled(load_pure("inputs"))
     assert is_compiled(MODULES["torque_observer.runtime"]) or not EXPECT_COMPILED
     assert not is_compiled(load_pure("runtime"))
+    assert is_compiled(MODULES["torque_observer.encoding"]) or not EXPECT_COMPILED
+    assert not is_compiled(load_pure("encoding"))
     frames, ticks, _, drops = got["installed"]
     assert len(frames) >= 5 * ticks > 0
     assert drops[0] > 0 and sum(drops[3]) > 0  # the fault paths ran

@@ -16,8 +16,8 @@ import dataclasses
 import enum
 import math
 import struct
-from collections.abc import Callable, Sequence
 from collections.abc import Mapping as AbcMapping
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -27,12 +27,16 @@ import cantools
 from cantools.database.can import Database
 from cantools.database.can import Message as DbcMessage
 from cantools.database.utils import format_or
-from e2e.p02 import e2e_p02_protect as _p02_protect
 
 from . import e2e
 from .canconfig import ALL_ONES, PROJECT_DBC, WHEELS, InputConfig
 from .config import Config
 from .decoding import FastDecode
+from .encoding import FLOAT as _FLOAT
+from .encoding import IDENTITY as _IDENTITY
+from .encoding import LINEAR as _LINEAR
+from .encoding import LINEAR_INT as _LINEAR_INT
+from .encoding import EstimateEncoder, Packer, Payload, Sender
 from .errors import ConfigError, DbcError, Drop, FrameError, KeyPath
 from .files import DataFrame
 from .plausibility import MAX_ACCELERATION, G, RawCheck, Reject, invalid_raw
@@ -195,7 +199,6 @@ def e2e_data_id(msg: DbcMessage) -> int | None:
 
 #: how a signal's physical value becomes its raw value, as cantools' conversions do it
 #: (cantools.database.conversion: Identity, LinearInteger, Linear), and a float signal
-_IDENTITY, _LINEAR, _LINEAR_INT, _FLOAT = range(4)
 #: struct formats of the IEEE float signals by length (cantools' SIG_VALTYPE_ 1 and 2)
 _FLOAT_FORMATS = {16: ">e", 32: ">f", 64: ">d"}
 
@@ -352,31 +355,14 @@ class MessageCodec:
             self._present(node[1], le, be, present)
         return present
 
-    def packer(self, names: Sequence[str]) -> Callable[..., bytearray]:
-        """A function of the values of signals ``names`` (in that order, physical) that returns
-        the payload :meth:`pack` gives for them: one expression compiled for these fields,
-        their shifts, masks, scales and offsets as constants (the estimate frames of
-        every tick are packed by such functions)."""
-        env: dict[str, Any] = {}
-        parts: dict[bool, list[str]] = {False: [], True: []}
-        for i, name in enumerate(names):
-            f = self.fields[name]
-            if f.kind == _LINEAR:
-                raw = f"(round((v{i} - {f.offset!r}) / {f.scale!r}) & {f.mask})"
-            elif f.kind == _IDENTITY:
-                raw = f"(round(v{i}) & {f.mask})"
-            else:
-                env[f"f{i}"] = f
-                raw = f"f{i}.to_raw(v{i})"
-            parts[f.big].append(f"{raw} << {f.shift}")
-        n = self.length
-        le = " | ".join(parts[False]) or "0"
-        word = le if not parts[True] else (
-            f"{le} | int.from_bytes(({' | '.join(parts[True])}).to_bytes({n}, 'big'), 'little')")
-        args = ", ".join(f"v{i}" for i in range(len(names)))
-        exec(f"def pack({args}):\n    return bytearray(({word}).to_bytes({n}, 'little'))\n",
-             env)
-        return cast(Callable[..., bytearray], env["pack"])
+    def packer(self, names: Sequence[str]) -> Packer:
+        """The compiled packer of the values of signals ``names`` (in that order, physical):
+        the payload :meth:`pack` gives for them (the estimate and status frames of every tick
+        are packed by such packers)."""
+        fields = [self.fields[n] for n in names]
+        return Packer([(f.big, f.shift, f.mask, f.kind, f.scale, f.offset,
+                        f.to_raw if f.kind in (_LINEAR_INT, _FLOAT) else None) for f in fields],
+                      self.length)
 
     def pack(self, values: AbcMapping[str, Any]) -> bytearray:
         """The payload with ``values`` (physical, by signal name; within their raw ranges:
@@ -837,6 +823,20 @@ CONFIDENCE_SIGNALS = ("ConfidenceValid", "ModelMismatch", "AccelAided", "TorqueS
                       "FrictionScale_Front", "TorqueSigma_Rear", "FrictionScale_Rear",
                       "RoadGrade")
 ADAPTATION_SIGNALS = ("RadiusScale_Front", "RadiusScale_Rear", "AdaptationValid")
+#: ObserverStatus's signals per page (0-3) in the order :meth:`OutputEncoder.status_payloads`
+#: gives their values
+STATUS_SIGNALS = (
+    ("EstimatesValid", "BusUp", "StatusPage", "WheelSpeedsValid", "WheelLoadsValid",
+     "BrakeStatusValid", "ObserverState", "WheelSpeedsAge", "WheelLoadsAge", "BrakeStatusAge",
+     "ResetCount", "OverrunCount"),
+    ("EstimatesValid", "BusUp", "StatusPage", "ErrorFrameCount", "UnknownIdCount",
+     "DlcErrorCount", "RangeErrorCount", "E2EErrorCount", "TxDropCount"),
+    ("EstimatesValid", "BusUp", "StatusPage", "WheelSpeedsFault", "WheelLoadsFault",
+     "FaultLatched", "CycleMismatch", "FaultInput", "FaultReason", "ClockJumpCount",
+     "GridAnchorCount"),
+    ("EstimatesValid", "BusUp", "StatusPage", "CounterIdA", "CounterValueA", "CounterIdB",
+     "CounterValueB"),
+)
 #: the estimate signals of the front and the rear axle's frame, by quantity
 _AXLE_NAMES = {q: ((f"{q}_{WHEELS[0]}", f"{q}_{WHEELS[1]}"),
                    (f"{q}_{WHEELS[2]}", f"{q}_{WHEELS[3]}")) for q in ("Torque", "Force")}
@@ -850,9 +850,7 @@ class OutputEncoder:
         self.ids: dict[str, bytes] = {}
         self._codecs: dict[str, MessageCodec] = {}
         #: (message, its signals given) -> MessageCodec.packer of them
-        self._packers: dict[tuple[str, ...], Callable[..., bytearray]] = {}
-        #: the packers of :meth:`estimate_frames`, made on its first call
-        self._est_plans: tuple[Callable[..., bytearray], ...] | None = None
+        self._packers: dict[tuple[str, ...], Packer] = {}
         problems = []
         names = {m.name for m in db.messages}
         wanted = dict(OUTPUT_SIGNALS)
@@ -881,10 +879,10 @@ class OutputEncoder:
             self._codecs[mname] = codec
         if problems:
             raise DbcError(f"{name}: " + "; ".join(problems))
-        self.counters = dict.fromkeys(self.messages, 0)
-        self._counter16 = 0  #: the next of COUNTERS16 that status page 3 carries
-        self._headers = {n: (int(m.frame_id), bool(m.is_extended_frame), int(m.length))
+        #: per message: its header, alive counter and E2E protection
+        self._senders = {n: Sender(int(m.frame_id), bool(m.is_extended_frame), self.ids[n])
                          for n, m in self.messages.items()}
+        self._counter16 = 0  #: the next of COUNTERS16 that status page 3 carries
         self._limits = {
             (m.name, s.name): (
                 -math.inf if s.minimum is None else float(s.minimum),
@@ -893,64 +891,36 @@ class OutputEncoder:
             for m in self.messages.values()
             for s in m.signals
         }
-        self._speed_lim = self._limits[("VehicleSpeedEstimate", "VehicleSpeed")]
-        self._torque_lim = [self._limits[("WheelTorqueEstimate", f"Torque_{w}")] for w in WHEELS]
-        self._force_lim = [self._limits[("TireForceEstimate", f"Force_{w}")] for w in WHEELS]
         self.confidence = "EstimateConfidence" in self.messages
         self.adaptation = "EstimateAdaptation" in self.messages
-        if self.adaptation:
-            self._radius_lim = tuple(self._limits[("EstimateAdaptation", f"RadiusScale_{a}")]
-                                     for a in ("Front", "Rear"))
-            #: packs :meth:`_adaptation`'s values (positional, made once)
-            self._adapt_pack = self._plan("EstimateAdaptation", ADAPTATION_SIGNALS)
-        if self.confidence:
-            lim = self._limits
-            #: per axle (front, rear): the (min, max) of its torque sigma and friction scale
-            self._conf_lim = tuple(
-                (lim[("EstimateConfidence", f"TorqueSigma_{a}")],
-                 lim[("EstimateConfidence", f"FrictionScale_{a}")]) for a in ("Front", "Rear"))
-            self._grade_lim = lim[("EstimateConfidence", "RoadGrade")]
-            #: packs :meth:`_confidence`'s values (positional, made once)
-            self._conf_pack = self._plan("EstimateConfidence", CONFIDENCE_SIGNALS)
+        #: the estimate tick's clamping and payloads, compiled (made once)
+        self.estimates = self._estimate_encoder()
+        #: the status pages' packers (positional, made once), by page
+        self._status_packs = tuple(self._plan("ObserverStatus", names)
+                                   for names in STATUS_SIGNALS)
 
     @property
     def frame_ids(self) -> list[int]:
         return [int(m.frame_id) for m in self.messages.values()]
 
-    @staticmethod
-    def _clamp(lim: tuple[float, float], value: float) -> tuple[float, bool]:
-        """(value within the DBC range ``lim``, True if it was already finite and inside)."""
-        lo, hi = lim
-        if not math.isfinite(value):
-            return 0.0, False
-        if value < lo:
-            return lo, False
-        if value > hi:
-            return hi, False
-        return value, True
-
     def _frame(self, mname: str, values: dict[str, Any], t: float) -> can.Message:
         """Message ``mname`` with ``values`` (physical, already in range), its alive counter
-        and CRC (Profile 2) written, timestamped ``t`` [s]."""
+        and CRC (Profile 2) written, timestamped ``t`` [s]: the by-name path, the reference of
+        the positional one (``tests/daemon/test_codec_fast.py``)."""
         key = (mname, *values)
         pack = self._packers.get(key)
         if pack is None:
             pack = self._codecs[mname].packer(key[1:])
             if len(self._packers) < 64:  # the callers' few sets of signals
                 self._packers[key] = pack
-        return self._send(mname, pack(*values.values()), t)
+        return self._send(mname, pack.pack(tuple(values.values())), t)
 
     def _send(self, mname: str, data: bytearray, t: float) -> can.Message:
         """Payload ``data`` of message ``mname`` with its alive counter and CRC written (as
         :func:`.e2e.protect` writes them), timestamped ``t`` [s]."""
-        frame_id, extended, _ = self._headers[mname]
-        counter = self.counters[mname]
-        self.counters[mname] = (counter + 1) % e2e.COUNTER_MODULO
-        data[1] = (data[1] & 0xF0) | counter
-        _p02_protect(data, self.ids[mname], length=len(data), increment_counter=False)
-        return DataFrame(t, frame_id, extended, data)
+        return DataFrame(t, *self._senders[mname].protect(data))
 
-    def _plan(self, mname: str, names: Sequence[str]) -> Callable[..., bytearray]:
+    def _plan(self, mname: str, names: Sequence[str]) -> Packer:
         """The packer of message ``mname``'s signals ``names`` (positional: a tick's frames
         are packed without building a dict of their values)."""
         return self._codecs[mname].packer(names)
@@ -960,128 +930,84 @@ class OutputEncoder:
         torque: Sequence[float], force: Sequence[float], *extra: Any,
     ) -> Published:
         """Clamp to the DBC ranges; any clamped or non-finite value clears ``valid``."""
-        clamp = self._clamp
-        sp, ok = clamp(self._speed_lim, float(speed))
-        ok = ok and valid
-        tq: list[float] = []
-        fx: list[float] = []
-        for values, limits, out in ((torque, self._torque_lim, tq), (force, self._force_lim, fx)):
-            for i in range(4):
-                v = float(values[i])
-                lo, hi = limits[i]
-                if not (lo <= v <= hi and v - v == 0.0):  # else _clamp would keep it
-                    v, ok = clamp(limits[i], v)[0], False
-                out.append(v)
-        return Published(t, ok, degraded, reset, sp, tuple(tq), tuple(fx),  # type: ignore[arg-type]
-                         *extra)
+        ok, sp, tq, fx = self.estimates.clamp(valid, speed, torque, force)
+        return Published(t, ok, degraded, reset, sp, tq, fx, *extra)
+
+    def estimate_payloads(self, p: Published) -> list[Payload]:
+        """Torque front/rear, force front/rear, confidence, adaptation (where the DBC has them)
+        and speed payloads, each ``(arbitration ID, extended, data)``: the same bytes as
+        :meth:`_frame` with each frame's values by name."""
+        return self.estimates.payloads(p.valid, p.degraded, p.reset, p.speed, p.torque,
+                                       p.force, p.sigma, p.scale, p.grade, p.mismatch,
+                                       p.aided, p.radius)
 
     def estimate_frames(self, p: Published) -> list[can.Message]:
-        """Torque front/rear, force front/rear and speed frames, timestamped ``p.t`` [s].
-
-        Packed by the packers of :meth:`_estimate_plans`, made once: the same bytes as
-        :meth:`_frame` with each frame's values by name."""
-        plans = self._est_plans
-        if plans is None:
-            plans = self._est_plans = self._estimate_plans()
-        torque, force, speed = plans
-        v, d = int(p.valid), int(p.degraded and p.valid)
+        """:meth:`estimate_payloads` as frames timestamped ``p.t`` [s]."""
         t = p.t
-        send = self._send
-        tq, fx = p.torque, p.force
-        frames = [
-            send("WheelTorqueEstimate", torque(0, v, d, tq[0], tq[1]), t),
-            send("WheelTorqueEstimate", torque(1, v, d, tq[2], tq[3]), t),
-            send("TireForceEstimate", force(0, v, d, fx[0], fx[1]), t),
-            send("TireForceEstimate", force(1, v, d, fx[2], fx[3]), t),
-        ]
-        if self.confidence:  # before the speed frame, which closes a tick for a reader
-            frames.append(send("EstimateConfidence", self._conf_pack(*self._confidence(p)), t))
-        if self.adaptation:
-            frames.append(send("EstimateAdaptation", self._adapt_pack(*self._adaptation(p, v)),
-                               t))
-        frames.append(send("VehicleSpeedEstimate", speed(v, d, int(p.reset), p.speed), t))
-        return frames
+        return [DataFrame(t, i, e, d) for i, e, d in self.estimate_payloads(p)]
 
-    def _estimate_plans(self) -> tuple[Callable[..., bytearray], ...]:
-        """Packers of the torque and force frames (axle, valid, degraded, left, right: one
-        packer for both axles, whose wheel signals share their bits) and of the speed frame
-        (valid, degraded, reset, speed)."""
-        out = []
+    def _estimate_encoder(self) -> EstimateEncoder:
+        """The compiled encoder of a tick's estimates: packers of the torque and force frames
+        per axle (axle, valid, degraded, left, right; one packer for both axles where their
+        wheel signals share their bits), of the speed frame (valid, degraded, reset, speed),
+        of the confidence and adaptation frames, their senders and the DBC ranges."""
+        packs = []
         for mname, q in (("WheelTorqueEstimate", "Torque"), ("TireForceEstimate", "Force")):
             (left, right), (left2, right2) = _AXLE_NAMES[q]
             fields = self._codecs[mname].fields
-            if any(dataclasses.replace(fields[a], name="") != dataclasses.replace(
-                    fields[b], name="") for a, b in ((left, left2), (right, right2))):
-                # the two axles' signals lie apart: one packer per axle
-                front = self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded", left, right))
-                rear = self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded", left2, right2))
+            front = self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded", left, right))
+            apart = any(dataclasses.replace(fields[a], name="") != dataclasses.replace(
+                fields[b], name="") for a, b in ((left, left2), (right, right2)))
+            rear = self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded", left2, right2)) \
+                if apart else front
+            packs.append((front, rear))
+        speed = self._plan("VehicleSpeedEstimate", ("SpeedValid", "SpeedDegraded",
+                                                     "ObserverReset", "VehicleSpeed"))
+        lim = self._limits
+        none = (-math.inf, math.inf)
+        limits = [lim[("VehicleSpeedEstimate", "VehicleSpeed")],
+                  *(lim[("WheelTorqueEstimate", f"Torque_{w}")] for w in WHEELS),
+                  *(lim[("TireForceEstimate", f"Force_{w}")] for w in WHEELS)]
+        for q in ("TorqueSigma", "FrictionScale"):
+            limits += [lim.get(("EstimateConfidence", f"{q}_{a}"), none)
+                       for a in ("Front", "Rear")]
+        limits.append(lim.get(("EstimateConfidence", "RoadGrade"), none))
+        limits += [lim.get(("EstimateAdaptation", f"RadiusScale_{a}"), none)
+                   for a in ("Front", "Rear")]
+        tx = self._senders
+        return EstimateEncoder(
+            packs[0], packs[1], speed,
+            self._plan("EstimateConfidence", CONFIDENCE_SIGNALS) if self.confidence else None,
+            self._plan("EstimateAdaptation", ADAPTATION_SIGNALS) if self.adaptation else None,
+            (tx["WheelTorqueEstimate"], tx["TireForceEstimate"], tx["VehicleSpeedEstimate"],
+             tx.get("EstimateConfidence"), tx.get("EstimateAdaptation")), limits)
 
-                def pack(axle: int, v: int, d: int, a: float, b: float,
-                         front: Callable[..., bytearray] = front,
-                         rear: Callable[..., bytearray] = rear) -> bytearray:
-                    return (rear if axle else front)(axle, v, d, a, b)
-
-                out.append(pack)
-            else:
-                out.append(self._plan(mname, (f"{q}Axle", f"{q}Valid", f"{q}Degraded",
-                                              left, right)))
-        out.append(self._plan("VehicleSpeedEstimate", ("SpeedValid", "SpeedDegraded",
-                                                       "ObserverReset", "VehicleSpeed")))
-        return tuple(out)
-
-    def _confidence(self, p: Published) -> tuple[Any, ...]:
-        """EstimateConfidence's values, in :data:`CONFIDENCE_SIGNALS` order: an uncertainty
-        that does not fit (or is not finite) is sent as the largest the DBC carries, never as a
-        small one."""
-        clamp = self._clamp
-        (sigma_f, scale_f), (sigma_r, scale_r) = self._conf_lim
-        sigma, scale = p.sigma, p.scale
-        front, fine = clamp(sigma_f, float(sigma[0]))
-        rear, fine_r = clamp(sigma_r, float(sigma[1]))
-        g = p.grade / G
-        grade = 100.0 * math.tan(math.asin(g)) if -1.0 < g < 1.0 else math.copysign(1e9, g)
-        return (int(p.valid), int(p.mismatch), int(p.aided),
-                front if fine else sigma_f[1], clamp(scale_f, float(scale[0]))[0],
-                rear if fine_r else sigma_r[1], clamp(scale_r, float(scale[1]))[0],
-                clamp(self._grade_lim, grade)[0])
-
-    def _adaptation(self, p: Published, valid: int) -> tuple[Any, ...]:
-        """EstimateAdaptation's values, in :data:`ADAPTATION_SIGNALS` order: a scale within the
-        DBC's range, a non-finite one as 1 (as configured) with the valid bit cleared."""
-        out: list[Any] = []
-        for axle in range(2):
-            x = float(p.radius[axle])
-            if not math.isfinite(x):
-                x, valid = 1.0, 0
-            out.append(self._clamp(self._radius_lim[axle], x)[0])
-        out.append(valid)
-        return tuple(out)
-
-    def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
-        """The four ObserverStatus pages, timestamped ``t`` [s]: page 3 carries the next two
-        16-bit counters of :data:`COUNTERS16` (all of them in 14 status periods)."""
-        common: dict[str, Any] = {"EstimatesValid": int(s.estimates_valid), "BusUp": int(s.bus_up)}
-        page0: dict[str, Any] = dict(common, StatusPage=0, WheelSpeedsValid=int(s.speeds_fresh),
-                     WheelLoadsValid=int(s.loads_fresh), BrakeStatusValid=int(s.brake_fresh),
-                     ObserverState=int(s.state), WheelSpeedsAge=_age_ms(s.speeds_age),
-                     WheelLoadsAge=_age_ms(s.loads_age), BrakeStatusAge=_age_ms(s.brake_age),
-                     ResetCount=s.resets % 256, OverrunCount=s.overruns % 256)
-        page1: dict[str, Any] = dict(common, StatusPage=1, ErrorFrameCount=s.error_frames % 256,
-                     UnknownIdCount=s.unknown_ids % 256, DlcErrorCount=s.dlc_errors % 256,
-                     RangeErrorCount=s.range_errors % 256, E2EErrorCount=s.e2e_errors % 256,
-                     TxDropCount=s.tx_drops % 256)
-        page2: dict[str, Any] = dict(common, StatusPage=2, WheelSpeedsFault=int(s.speeds_fault),
-                     WheelLoadsFault=int(s.loads_fault), FaultLatched=int(s.fault_latched),
-                     CycleMismatch=int(s.cycle_mismatch),
-                     FaultInput=s.fault_input, FaultReason=s.fault_reason,
-                     ClockJumpCount=s.clock_jumps % 65536, GridAnchorCount=s.grid_anchors % 65536)
+    def status_payloads(self, s: StatusValues) -> list[Payload]:
+        """The four ObserverStatus pages' payloads, values in :data:`STATUS_SIGNALS` order:
+        page 3 carries the next two 16-bit counters of :data:`COUNTERS16` (all of them in 14
+        status periods)."""
+        ev, up = int(s.estimates_valid), int(s.bus_up)
         a = self._counter16
         b = (a + 1) % len(COUNTERS16)
         self._counter16 = (b + 1) % len(COUNTERS16)
-        page3: dict[str, Any] = dict(common, StatusPage=3, CounterIdA=a,
-                                     CounterValueA=s.counter16(a), CounterIdB=b,
-                                     CounterValueB=s.counter16(b))
-        return [self._frame("ObserverStatus", page, t) for page in (page0, page1, page2, page3)]
+        pages = (
+            (ev, up, 0, int(s.speeds_fresh), int(s.loads_fresh), int(s.brake_fresh),
+             int(s.state), _age_ms(s.speeds_age), _age_ms(s.loads_age), _age_ms(s.brake_age),
+             s.resets % 256, s.overruns % 256),
+            (ev, up, 1, s.error_frames % 256, s.unknown_ids % 256, s.dlc_errors % 256,
+             s.range_errors % 256, s.e2e_errors % 256, s.tx_drops % 256),
+            (ev, up, 2, int(s.speeds_fault), int(s.loads_fault), int(s.fault_latched),
+             int(s.cycle_mismatch), s.fault_input, s.fault_reason, s.clock_jumps % 65536,
+             s.grid_anchors % 65536),
+            (ev, up, 3, a, s.counter16(a), b, s.counter16(b)),
+        )
+        tx = self._senders["ObserverStatus"]
+        return [tx.protect(pack.pack(values))
+                for pack, values in zip(self._status_packs, pages, strict=True)]
+
+    def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
+        """:meth:`status_payloads` as frames timestamped ``t`` [s]."""
+        return [DataFrame(t, i, e, d) for i, e, d in self.status_payloads(s)]
 
 
 class InputEncoder:

@@ -30,7 +30,8 @@ OBSERVER = (
     "torque_observer.observer.core",
 )
 #: The daemon's per-frame and per-tick code (docs/daemon.md, "Replay speed"): the E2E counter
-#: and CRC check, an input frame's decode (its good case), the plausibility checks, the inputs'
+#: and CRC check, an input frame's decode (its good case), the output frames' packing,
+#: clamping and E2E protection, the plausibility checks, the inputs'
 #: sample-and-hold, sample clock, cycle monitor and sample grid (pure logic with every time an
 #: argument), and the ``runtime.Core`` that drives them on every input frame and tick (with
 #: the live loop around it). Compiled with the observer in one group, so the ``Core``'s calls
@@ -38,6 +39,7 @@ OBSERVER = (
 DAEMON = (
     "torque_observer.e2e",
     "torque_observer.decoding",
+    "torque_observer.encoding",
     "torque_observer.plausibility",
     "torque_observer.inputs",
     "torque_observer.runtime",

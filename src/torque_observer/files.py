@@ -760,6 +760,21 @@ class CandumpWriter(can.CanutilsLogWriter):
             head = self._heads[key] = f" {self._prefix} {cid}#"
         self.file.write(f"({ts:f}){head}{msg.data.hex().upper()}{' R' if msg.is_rx else ' T'}\n")
 
+    def write_payload(self, t: float, can_id: int, extended: bool, data: bytearray) -> None:
+        """A transmitted classical data frame at ``t`` [s] without its frame object: the line
+        :meth:`on_message_received` writes for ``DataFrame(t, can_id, extended, data,
+        is_rx=False)`` (replay's estimate frames)."""
+        first = self.last_timestamp
+        if first is None or t < first:
+            self.on_message_received(DataFrame(t, can_id, extended, data, is_rx=False))
+            return
+        key = (can_id, extended)
+        head = self._heads.get(key)
+        if head is None:
+            cid = f"{can_id:08X}" if extended else f"{can_id:03X}"
+            head = self._heads[key] = f" {self._prefix} {cid}#"
+        self.file.write(f"({t:f}){head}{data.hex().upper()} T\n")
+
 
 class _StdoutWriter(CandumpWriter):
     """candump ``-L`` text on stdout; stopping flushes it but leaves stdout open."""

@@ -65,10 +65,13 @@ def run_replay(
     on_sample: Callable[[Sample], None] | None = None,
     progress: Any = None,
     mapping: Mapping | None = None,
+    write: Callable[[float, int, bool, bytearray], None] | None = None,
 ) -> ReplayResult:
     """Drive a Core with ``messages`` on their own clock; ``emit`` each output frame.
 
     ``mapping``: ``resolve(cfg)`` when the caller has it already (the DBCs are loaded once).
+    ``write``: takes each output frame as (time [s], arbitration ID, extended, payload) in
+    place of ``emit`` (no frame objects: ``files.CandumpWriter.write_payload``).
 
     ``on_tick`` sees each tick's published values, ``on_sample`` each wheel-speed sample the
     observer was fed (after E2E, the sample clock and de-jitter: what calibration fits to).
@@ -102,9 +105,16 @@ def run_replay(
     ahead: tuple[can.Message | None, float] | None = None
 
     def tick(t: float) -> None:
-        for frame in core.tick(t):
-            emit(frame)
-            res.frames_out += 1
+        if write is None:
+            frames = core.tick(t)
+            for frame in frames:
+                emit(frame)
+            res.frames_out += len(frames)
+        else:
+            payloads = core.tick_payloads(t)
+            for can_id, extended, data in payloads:
+                write(t, can_id, extended, data)
+            res.frames_out += len(payloads)
         if on_tick is not None and core.last is not None:
             on_tick(core, core.last)
         res.ticks += 1
@@ -252,7 +262,7 @@ def replay_file(
     marked transmitted (``is_rx=False``: ``T`` in ``.log``, ``Tx`` in ``.asc``): the daemon
     sends them. ``on_frame`` also sees each of them (the fleet summary decodes them).
     """
-    from .files import STDIO, atomic_output, log_writer, skipped_line
+    from .files import STDIO, CandumpWriter, atomic_output, log_writer, skipped_line
 
     outputs = [p for p in (out, csv_path) if p is not None and str(p) != STDIO]
     if csv_path is not None and str(csv_path) == STDIO:
@@ -286,6 +296,9 @@ def replay_file(
                 if on_frame is not None:
                     on_frame(frame)
 
+            #: candump text takes the frames' payloads as they are (no frame objects)
+            write = writer.write_payload if isinstance(writer, CandumpWriter) \
+                and on_frame is None else None
             mapping = resolve(cfg)
             frames = log_frames(src, mapping, stats)
             progress = None
@@ -296,7 +309,7 @@ def replay_file(
                                 unit_scale=True, desc=Path(src).name, file=sys.stderr)
             try:
                 res = run_replay(cfg, frames, emit, on_tick=on_tick, progress=progress,
-                                 mapping=mapping)
+                                 mapping=mapping, write=write)
             finally:
                 if progress is not None:
                     progress.close()

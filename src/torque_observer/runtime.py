@@ -39,7 +39,9 @@ from .codec import (
 )
 from .config import Config
 from .e2e import counter_of
+from .encoding import Payload
 from .errors import BusError
+from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
 from .observer import Estimate, Observer
 from .plausibility import INPUTS, Plausibility, Reject, estimate_beyond
@@ -472,9 +474,14 @@ class Core:
         return s
 
     def tick(self, now: float) -> list[can.Message]:
-        """The frames of the tick at ``now`` [s]: the estimate frames (5, 6 or 7:
-        0x204 and 0x205 when the output DBC has them), plus the 4 status pages every
+        """The frames of the tick at ``now`` [s], timestamped ``now``: the estimate frames (5,
+        6 or 7: 0x204 and 0x205 when the output DBC has them), plus the 4 status pages every
         ``status_every``-th tick (100 ms)."""
+        return [DataFrame(now, i, e, d) for i, e, d in self.tick_payloads(now)]
+
+    def tick_payloads(self, now: float) -> list[Payload]:
+        """:meth:`tick`'s frames as ``(arbitration ID, extended, data)``, without frame
+        objects (replay's candump writer takes them so)."""
         if self.grid is not None:  # a sample held after a gap that no burst followed
             for ts, held in self.grid.flush():
                 self._sample(ts, held, now)
@@ -500,10 +507,10 @@ class Core:
             raw = (now, valid, est.degraded, self._reset_pending, speed, torque, force,
                    est.sigma, est.scale, est.grade, est.mismatch, est.aided, est.radius)
         self._reset_pending = False
-        frames: list[can.Message] = []
+        frames: list[Payload] = []
         if self.encoder is not None:
             pub = self.encoder.clamp_estimate(*raw)
-            frames = self.encoder.estimate_frames(pub)
+            frames = self.encoder.estimate_payloads(pub)
         else:
             pub = Published(*raw)
         self.last = pub
@@ -519,7 +526,7 @@ class Core:
         if self.ticks % self.status_every == 0:
             st = self.status(now)
             if self.encoder is not None:
-                frames.extend(self.encoder.status_frames(st, now))
+                frames.extend(self.encoder.status_payloads(st))
             if self.auto_clear_bus_event:
                 self.status_delivered()
         self.ticks += 1

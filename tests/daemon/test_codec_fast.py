@@ -261,10 +261,12 @@ def _by_name(enc, p):
             out.append(enc._frame(mname, {f"{q}Axle": axle, f"{q}Valid": v, f"{q}Degraded": d,
                                           a: values[2 * axle], b: values[2 * axle + 1]}, p.t))
     if enc.confidence:
-        values = dict(zip(CONFIDENCE_SIGNALS, enc._confidence(p), strict=True))
+        values = dict(zip(CONFIDENCE_SIGNALS, enc.estimates.confidence_values(
+            p.valid, p.sigma, p.scale, p.grade, p.mismatch, p.aided), strict=True))
         out.append(enc._frame("EstimateConfidence", values, p.t))
     if enc.adaptation:
-        values = dict(zip(ADAPTATION_SIGNALS, enc._adaptation(p, v), strict=True))
+        values = dict(zip(ADAPTATION_SIGNALS, enc.estimates.adaptation_values(p.radius, v),
+                          strict=True))
         out.append(enc._frame("EstimateAdaptation", values, p.t))
     out.append(enc._frame("VehicleSpeedEstimate", {"SpeedValid": v, "SpeedDegraded": d,
                                                     "ObserverReset": int(p.reset),
@@ -295,4 +297,67 @@ def test_estimate_frames_are_the_frames_built_by_name(tq, fx, speed, valid, degr
                  f.is_fd, f.is_remote_frame, f.is_error_frame, f.channel) for f in a] == [
             (f.timestamp, f.arbitration_id, f.is_extended_id, f.dlc, bytes(f.data), f.is_rx,
              f.is_fd, f.is_remote_frame, f.is_error_frame, f.channel) for f in b]
+        assert all(f.equals(g) for f, g in zip(a, b, strict=True))
+
+
+def _status_by_name(enc, s, t):
+    """The four ObserverStatus pages built by signal name (the encoder's by-name path): the
+    reference of the positional status packers."""
+    from torque_observer.codec import COUNTERS16, _age_ms
+
+    common = {"EstimatesValid": int(s.estimates_valid), "BusUp": int(s.bus_up)}
+    a = enc._counter16
+    b = (a + 1) % len(COUNTERS16)
+    enc._counter16 = (b + 1) % len(COUNTERS16)
+    pages = (
+        dict(common, StatusPage=0, WheelSpeedsValid=int(s.speeds_fresh),
+             WheelLoadsValid=int(s.loads_fresh), BrakeStatusValid=int(s.brake_fresh),
+             ObserverState=int(s.state), WheelSpeedsAge=_age_ms(s.speeds_age),
+             WheelLoadsAge=_age_ms(s.loads_age), BrakeStatusAge=_age_ms(s.brake_age),
+             ResetCount=s.resets % 256, OverrunCount=s.overruns % 256),
+        dict(common, StatusPage=1, ErrorFrameCount=s.error_frames % 256,
+             UnknownIdCount=s.unknown_ids % 256, DlcErrorCount=s.dlc_errors % 256,
+             RangeErrorCount=s.range_errors % 256, E2EErrorCount=s.e2e_errors % 256,
+             TxDropCount=s.tx_drops % 256),
+        dict(common, StatusPage=2, WheelSpeedsFault=int(s.speeds_fault),
+             WheelLoadsFault=int(s.loads_fault), FaultLatched=int(s.fault_latched),
+             CycleMismatch=int(s.cycle_mismatch), FaultInput=s.fault_input,
+             FaultReason=s.fault_reason, ClockJumpCount=s.clock_jumps % 65536,
+             GridAnchorCount=s.grid_anchors % 65536),
+        dict(common, StatusPage=3, CounterIdA=a, CounterValueA=s.counter16(a), CounterIdB=b,
+             CounterValueB=s.counter16(b)),
+    )
+    return [enc._frame("ObserverStatus", page, t) for page in pages]
+
+
+counts = st.integers(0, 10**6)
+ages = st.one_of(st.floats(-1.0, 1.0), st.just(math.inf), st.just(math.nan))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.booleans(), st.booleans(), st.booleans(), st.booleans(), st.booleans(),
+       st.integers(0, 5), ages, ages, ages, st.lists(counts, min_size=13, max_size=13),
+       st.lists(st.booleans(), min_size=4, max_size=4), st.integers(0, 2), st.integers(0, 9),
+       st.integers(1, 20))
+def test_status_frames_are_the_pages_built_by_name(ev, up, sf, lf, bf, state, a1, a2, a3, c,
+                                                   flags, fault_input, fault_reason, n):
+    """The positional status packers give the by-name path's four pages, byte for byte (page
+    3's counter rotation, the alive counter and the CRCs included, over ``n`` periods)."""
+    from torque_observer.codec import ObserverState, OutputEncoder, StatusValues
+
+    db = cantools.database.load_file(str(PROJECT_DBC))
+    fast, ref = OutputEncoder(db), OutputEncoder(db)
+    s = StatusValues(
+        estimates_valid=ev, bus_up=up, speeds_fresh=sf, loads_fresh=lf, brake_fresh=bf,
+        state=ObserverState(state), speeds_age=a1, loads_age=a2, brake_age=a3, resets=c[0],
+        overruns=c[1], error_frames=c[2], unknown_ids=c[3], dlc_errors=c[4],
+        range_errors=c[5], e2e_errors=c[6], tx_drops=c[7], clock_jumps=c[8],
+        grid_anchors=c[9], grid_backlog=c[10], time_future=c[11], frame_faults=c[12],
+        rejects=tuple(c[:9]), speeds_fault=flags[0], loads_fault=flags[1],
+        fault_latched=flags[2], cycle_mismatch=flags[3], fault_input=fault_input,
+        fault_reason=fault_reason)
+    for k in range(n):
+        a, b = fast.status_frames(s, 0.1 * k), _status_by_name(ref, s, 0.1 * k)
+        assert [(f.timestamp, f.arbitration_id, bytes(f.data)) for f in a] == [
+            (f.timestamp, f.arbitration_id, bytes(f.data)) for f in b]
         assert all(f.equals(g) for f, g in zip(a, b, strict=True))

@@ -1,0 +1,228 @@
+"""A tick's output frames clamped, packed and E2E-protected in compiled code: the plans of
+``codec.OutputEncoder``, typed.
+
+``codec.OutputEncoder`` resolves the output DBC once; the frames of every tick are then built
+here, compiled with the daemon's per-frame modules (``compiled.DAEMON``): each message's
+signals packed in a fixed order by a :class:`Packer` (the one packer of ``codec``: by name and
+positional alike), its alive counter and Profile 2 CRC written by its :class:`Sender`, and the
+estimate tick's clamping and seven payloads in :class:`EstimateEncoder`. A payload leaves as
+``(arbitration ID, extended, data)``: the caller makes a frame object of it where it needs one
+(the live loop's send), replay's candump writer writes it as it is.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from e2e.p02 import e2e_p02_protect
+
+from .model import G
+
+#: how a field's raw value is computed (``codec._Field.kind``: the same numbers)
+IDENTITY, LINEAR, LINEAR_INT, FLOAT = range(4)
+#: the E2E Profile 2 alive counter's modulo (``e2e.COUNTER_MODULO``)
+_COUNTER_MODULO = 16
+
+#: one output frame: arbitration ID, extended, payload
+Payload = tuple[int, bool, bytearray]
+Limits = tuple[float, float]
+
+
+class _Slot:
+    """One signal of a :class:`Packer`: where its raw bits go and how its value scales."""
+
+    def __init__(self, plan: tuple[Any, ...]) -> None:
+        big, shift, mask, kind, scale, offset, to_raw = plan
+        self.big: bool = bool(big)  #: Motorola: into the big-endian payload integer
+        self.shift: int = int(shift)
+        self.mask: int = int(mask)
+        self.kind: int = int(kind)
+        self.scale: Any = scale  #: as the DBC gives it (int or float: scaled as cantools does)
+        self.offset: Any = offset
+        #: ``codec._Field.to_raw`` for the kinds computed there (integer scale, float signal)
+        self.to_raw: Callable[[Any], int] | None = to_raw
+
+
+class Packer:
+    """The payload of one message's signals, given their physical values in a fixed order
+    (within their raw ranges: the caller clamps) and every other bit 0: byte for byte what
+    cantools' ``encode`` gives (``tests/daemon/test_codec_fast.py``).
+
+    ``plan``: per signal ``(big-endian, shift, mask, kind, scale, offset, to_raw)`` with
+    ``to_raw`` the field's own conversion for :data:`LINEAR_INT` and :data:`FLOAT` (None
+    otherwise); ``length``: the payload's [bytes]. Calling it with the values packs them.
+    """
+
+    def __init__(self, plan: Sequence[tuple[Any, ...]], length: int) -> None:
+        self.slots = [_Slot(p) for p in plan]
+        self.length = length
+        self.big = any(s.big for s in self.slots)
+
+    def __call__(self, *values: Any) -> bytearray:
+        return self.pack(values)
+
+    def pack(self, values: Sequence[Any]) -> bytearray:
+        """The payload of ``values`` (one per slot, in order)."""
+        le = 0
+        be = 0
+        for i, s in enumerate(self.slots):
+            v = values[i]
+            kind = s.kind
+            if kind == LINEAR:
+                raw: int = round((v - s.offset) / s.scale)
+            elif kind == IDENTITY:
+                raw = round(v)
+            else:
+                to_raw = s.to_raw
+                assert to_raw is not None
+                raw = to_raw(v)
+            if s.big:
+                be |= (raw & s.mask) << s.shift
+            else:
+                le |= (raw & s.mask) << s.shift
+        if self.big:
+            le |= int.from_bytes(be.to_bytes(self.length, "big"), "little")
+        return bytearray(le.to_bytes(self.length, "little"))
+
+
+class Sender:
+    """One output message's header and alive counter: writes the counter and the Profile 2 CRC
+    into a payload (as ``e2e.protect`` writes them) and says where the frame goes."""
+
+    def __init__(self, frame_id: int, extended: bool, ids: bytes) -> None:
+        self.frame_id = frame_id
+        self.extended = extended
+        self.ids = ids  #: the message's E2E DataIDList
+        self.counter = 0  #: the next frame's alive counter
+
+    def protect(self, data: bytearray) -> Payload:
+        counter = self.counter
+        self.counter = (counter + 1) % _COUNTER_MODULO
+        data[1] = (data[1] & 0xF0) | counter
+        e2e_p02_protect(data, self.ids, length=len(data), increment_counter=False)
+        return (self.frame_id, self.extended, data)
+
+
+def clamp(lim: Limits, value: float) -> tuple[float, bool]:
+    """(value within the DBC range ``lim``, True if it was already finite and inside)."""
+    lo, hi = lim
+    if not math.isfinite(value):
+        return 0.0, False
+    if value < lo:
+        return lo, False
+    if value > hi:
+        return hi, False
+    return value, True
+
+
+def _clamp4(limits: list[Limits], values: Sequence[float]) -> tuple[
+        tuple[float, float, float, float], bool]:
+    """Four values each clamped to its range, and whether all of them were inside."""
+    ok = True
+    out: list[float] = []
+    for i in range(4):
+        v = float(values[i])
+        lo, hi = limits[i]
+        if not (lo <= v <= hi and v - v == 0.0):
+            v = clamp(limits[i], v)[0]
+            ok = False
+        out.append(v)
+    return (out[0], out[1], out[2], out[3]), ok
+
+
+class EstimateEncoder:
+    """A tick's estimate payloads: torque front and rear, force front and rear, confidence and
+    adaptation (where the output DBC has them) and speed last (it closes a tick for a reader).
+
+    ``torque``, ``force``: per axle (front, rear) the packer of (axle, valid, degraded, left,
+    right); ``speed``: of (valid, degraded, reset, speed); ``confidence``, ``adaptation``: of
+    ``codec.CONFIDENCE_SIGNALS`` and ``codec.ADAPTATION_SIGNALS`` (None: not in the DBC), each
+    with its :class:`Sender`; ``limits``: the DBC ranges of the speed, the four torques, the
+    four forces, the two torque sigmas, the two friction scales, the grade and the two radius
+    scales (unused entries of a missing message: anything).
+    """
+
+    def __init__(self, torque: tuple[Packer, Packer], force: tuple[Packer, Packer],
+                 speed: Packer, confidence: Packer | None, adaptation: Packer | None,
+                 senders: tuple[Sender, Sender, Sender, Sender | None, Sender | None],
+                 limits: Sequence[Limits]) -> None:
+        self.torque = torque
+        self.force = force
+        self.speed = speed
+        self.confidence = confidence
+        self.adaptation = adaptation
+        self.torque_tx, self.force_tx, self.speed_tx, self.confidence_tx, self.adaptation_tx = \
+            senders
+        lim = list(limits)
+        self.speed_lim: Limits = lim[0]
+        self.torque_lim: list[Limits] = lim[1:5]
+        self.force_lim: list[Limits] = lim[5:9]
+        self.sigma_lim: list[Limits] = lim[9:11]
+        self.scale_lim: list[Limits] = lim[11:13]
+        self.grade_lim: Limits = lim[13]
+        self.radius_lim: list[Limits] = lim[14:16]
+
+    def clamp(self, valid: bool, speed: float, torque: Sequence[float],
+              force: Sequence[float]) -> tuple[bool, float, tuple[float, float, float, float],
+                                               tuple[float, float, float, float]]:
+        """(valid, speed, torques, forces) clamped to the DBC ranges: a clamped or non-finite
+        value clears valid."""
+        sp, ok = clamp(self.speed_lim, float(speed))
+        tq, ok_t = _clamp4(self.torque_lim, torque)
+        fx, ok_f = _clamp4(self.force_lim, force)
+        return ok and ok_t and ok_f and valid, sp, tq, fx
+
+    def payloads(self, valid: bool, degraded: bool, reset: bool, speed: float,
+                 tq: Sequence[float], fx: Sequence[float], sigma: Sequence[float],
+                 scale: Sequence[float], grade: float, mismatch: bool, aided: bool,
+                 radius: Sequence[float]) -> list[Payload]:
+        """The tick's payloads of clamped values (``codec.Published``'s fields)."""
+        v = int(valid)
+        d = int(degraded and valid)
+        tf, tr = self.torque
+        ff, fr = self.force
+        out = [
+            self.torque_tx.protect(tf.pack((0, v, d, tq[0], tq[1]))),
+            self.torque_tx.protect(tr.pack((1, v, d, tq[2], tq[3]))),
+            self.force_tx.protect(ff.pack((0, v, d, fx[0], fx[1]))),
+            self.force_tx.protect(fr.pack((1, v, d, fx[2], fx[3]))),
+        ]
+        conf, conf_tx = self.confidence, self.confidence_tx
+        if conf is not None and conf_tx is not None:
+            out.append(conf_tx.protect(conf.pack(
+                self.confidence_values(valid, sigma, scale, grade, mismatch, aided))))
+        adapt, adapt_tx = self.adaptation, self.adaptation_tx
+        if adapt is not None and adapt_tx is not None:
+            out.append(adapt_tx.protect(adapt.pack(self.adaptation_values(radius, v))))
+        out.append(self.speed_tx.protect(self.speed.pack((v, d, int(reset), speed))))
+        return out
+
+    def confidence_values(self, valid: bool, sigma: Sequence[float], scale: Sequence[float],
+                          grade: float, mismatch: bool, aided: bool) -> tuple[Any, ...]:
+        """EstimateConfidence's values, in ``codec.CONFIDENCE_SIGNALS`` order: an uncertainty
+        that does not fit (or is not finite) is sent as the largest the DBC carries, never as a
+        small one; the grade g sin(grade) [m/s^2] as a slope in percent."""
+        sigma_f, sigma_r = self.sigma_lim
+        scale_f, scale_r = self.scale_lim
+        front, fine = clamp(sigma_f, float(sigma[0]))
+        rear, fine_r = clamp(sigma_r, float(sigma[1]))
+        g = grade / G
+        pct = 100.0 * math.tan(math.asin(g)) if -1.0 < g < 1.0 else math.copysign(1e9, g)
+        return (int(valid), int(mismatch), int(aided),
+                front if fine else sigma_f[1], clamp(scale_f, float(scale[0]))[0],
+                rear if fine_r else sigma_r[1], clamp(scale_r, float(scale[1]))[0],
+                clamp(self.grade_lim, pct)[0])
+
+    def adaptation_values(self, radius: Sequence[float], valid: int) -> tuple[Any, ...]:
+        """EstimateAdaptation's values, in ``codec.ADAPTATION_SIGNALS`` order: a scale within
+        the DBC's range, a non-finite one as 1 (as configured) with the valid bit cleared."""
+        out: list[Any] = []
+        for axle in range(2):
+            x = float(radius[axle])
+            if not math.isfinite(x):
+                x, valid = 1.0, 0
+            out.append(clamp(self.radius_lim[axle], x)[0])
+        out.append(valid)
+        return tuple(out)
