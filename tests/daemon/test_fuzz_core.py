@@ -313,11 +313,12 @@ class CoreFuzz(RuleBasedStateMachine):
         assert all(math.isfinite(v) for v in values), pub
         enc = self.mapping.encoder
         assert enc is not None
-        lo, hi = enc._speed_lim
+        est = enc.estimates  # the DBC ranges it clamps to
+        lo, hi = est.speed_lim
         assert lo <= pub.speed <= hi and (pub.degraded or abs(pub.speed) <= self.max_speed), pub
         for i in range(4):
-            assert enc._torque_lim[i][0] <= pub.torque[i] <= enc._torque_lim[i][1], pub
-            assert enc._force_lim[i][0] <= pub.force[i] <= enc._force_lim[i][1], pub
+            assert est.torque_lim[i][0] <= pub.torque[i] <= est.torque_lim[i][1], pub
+            assert est.force_lim[i][0] <= pub.force[i] <= est.force_lim[i][1], pub
             # a degraded tick says "not to be trusted" (at standstill the clean drive itself
             # reads 10 kN); a trusted one must be physical
             assert pub.degraded or abs(pub.torque[i]) <= self.max_torque, pub
