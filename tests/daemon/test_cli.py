@@ -17,7 +17,7 @@ import yaml
 from torque_observer.cli import main
 from torque_observer.config import DEFAULT_CONFIG
 
-from .helpers import braking_frames
+from .helpers import braking_frames, on_time
 
 
 def write_config(tmp_path: Path, **can_section) -> Path:
@@ -129,7 +129,10 @@ def test_replay_of_a_log_gives_the_estimates_of_a_live_run(tmp_path, cfg, db):
     out = tmp_path / "out.log"
     assert main(["replay", str(src), "-o", str(out), "--no-progress"]) == 0
     replayed = decode_estimates(db, list(can.LogReader(str(out))))
-    live = tick_rows(run_live(cfg, SimpleNamespace(messages=frames, duration=2.0)).ticks)
+    traffic = SimpleNamespace(messages=frames, duration=2.0)
+    run = run_live(cfg, traffic)
+    live = tick_rows(run.ticks)
+    on_time(run, cfg, traffic, f"{len(live)} live ticks")
 
     def steady(rows):
         return [r for r in rows if r["valid"] and 0.3 <= r["time"] <= 1.9]
