@@ -25,6 +25,7 @@ observer:
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer
   smoothing: 0.05           # s, output smoother time constant (0 = off, as the seed; docs/results.md)
   smoothing_band: 20.0      # N m, the smoothed torque stays within this of the observer's own
+  brake_balance: null       # optional: the car's brake balance, e.g. {front_share: 0.70, sigma: 0.02, max_decel: 4.0, time: 0.2}: the front axle's share of the brake torque at equal line pressure (2 x front gain / (2 x front + 2 x rear), N m/bar per wheel), its 1 sigma, the deceleration [m/s^2] up to which it holds (EBD above), the axles' friction scales' time constant [s] (docs/design.md s.7)
 
 plausibility:               # every wheel-speed and load sample is checked before the observer sees it (docs/daemon.md)
   enabled: true             # false: no physical checks (SNA raw values and classic/FD mismatches are still dropped)

@@ -69,6 +69,10 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/friction.yaml -o $R/aiding/friction --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/no-lock.yaml -o $R/aiding/both --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml -o $R/aiding/lock --no-plots
+#     the same with the car's brake balance known (docs/design.md s.7, "The brake balance"), and
+#     with it set wrong by +0.05
+torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance.yaml -o $R/aiding/balance --no-plots
+torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance-wrong.yaml -o $R/aiding/balance-wrong --no-plots
 #     nominal braking's error budget with the accelerometer, and the pitch gradient the stop shows
 { printf '# Nominal braking with the accelerometer: the error budget (2026-12-17)\n\n```sh\npython docs/results/nominal_budget.py --overlay docs/results/config/calibrated.yaml --overlay docs/results/config/tuning.yaml --overlay docs/results/config/accelerometer.yaml\n```\n\n'
   python $R/nominal_budget.py --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml; } > $R/profiles/nominal-braking-budget.md

@@ -23,6 +23,7 @@ OBSERVER = (
     "torque_observer.observer.state",
     "torque_observer.observer.hold",
     "torque_observer.observer.drivetrain",
+    "torque_observer.observer.balance",
     "torque_observer.observer.aided",
     "torque_observer.observer.chassis",
     "torque_observer.observer.confidence",

@@ -103,6 +103,19 @@ class WheelSpeedTiming:
 
 
 @dataclass(frozen=True)
+class BrakeBalance:
+    """``observer.brake_balance``: the car's brake balance, the front axle's share of the four
+    wheels' brake torque at equal line pressure (``2 k_front / (2 k_front + 2 k_rear)`` of the
+    gains in N m/bar per wheel), below EBD and ABS intervention (docs/design.md s.7, "The brake
+    balance"). ``null`` (the default): not known, the split between the axles is the law's."""
+
+    front_share: float  #: [-]
+    sigma: float = 0.02  #: [-] its 1-sigma uncertainty (pad friction front against rear)
+    max_decel: float = 4.0  #: [m/s^2] the split holds up to this deceleration (EBD acts above)
+    time: float = 0.2  #: [s] time constant of the axles' friction scales it adapts
+
+
+@dataclass(frozen=True)
 class ObserverConfig:
     """Tuning of the unknown-input observer."""
 
@@ -138,6 +151,8 @@ class ObserverConfig:
     lock_time: float = 0.1
     #: the wheel-speed readings' lag behind their frames' timestamps (docs/design.md s.7)
     wheel_speed_timing: WheelSpeedTiming = WheelSpeedTiming()
+    #: the car's brake balance (docs/design.md s.7); None: not known
+    brake_balance: BrakeBalance | None = None
 
 
 @dataclass(frozen=True)
@@ -207,7 +222,7 @@ class Config:
         """The observer's parameters (``Observer(config)`` calls this; the observer package
         imports no configuration code)."""
         from .observer import DrivetrainParams, Params, SmootherParams, VehicleParams
-        from .observer.params import AidParams, WheelTiming, settle_time
+        from .observer.params import AidParams, BalanceParams, WheelTiming, settle_time
 
         v, o, tires = self.vehicle, self.observer, self.tire.per_wheel
         d = v.driven
@@ -252,6 +267,9 @@ class Config:
             wheel_timing=WheelTiming(latency=o.wheel_speed_timing.latency,
                                      window=o.wheel_speed_timing.window,
                                      teeth=o.wheel_speed_timing.teeth),
+            balance=(BalanceParams() if o.brake_balance is None else BalanceParams(
+                front_share=o.brake_balance.front_share, sigma=o.brake_balance.sigma,
+                max_decel=o.brake_balance.max_decel, time=o.brake_balance.time)),
             low_speed=o.low_speed,
             max_gap=o.max_gap,
             settle_time=settle_time(o.theta, o.speed_feedback, sum(d)),
@@ -336,6 +354,24 @@ def _read_wheel_speed_timing(r: Reader) -> WheelSpeedTiming:
     return out
 
 
+def _read_brake_balance(r: Reader) -> BrakeBalance | None:
+    """``observer.brake_balance``: ``null`` (off), or ``front_share`` within 0.05-0.95 (the
+    front axle's share of the brake torque), ``sigma`` 0-0.2, ``max_decel`` [m/s^2] 0.5-20 and
+    ``time`` [s] 0.01-3600."""
+    if not r.present:
+        r.finish()
+        return None
+    d = BrakeBalance(front_share=math.nan)
+    out = BrakeBalance(
+        front_share=r.number("front_share", ge=0.05, le=0.95),
+        sigma=r.number("sigma", d.sigma, ge=0, le=0.2),
+        max_decel=r.number("max_decel", d.max_decel, ge=0.5, le=20),
+        time=r.number("time", d.time, ge=0.01, le=3600),
+    )
+    r.finish()
+    return out
+
+
 def _read_observer(r: Reader) -> ObserverConfig:
     d = ObserverConfig()
     o = ObserverConfig(
@@ -363,6 +399,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
         grade_rate=r.number("grade_rate", d.grade_rate, ge=0, le=10),
         lock_time=r.number("lock_time", d.lock_time, ge=0, le=3600),
         wheel_speed_timing=_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
+        brake_balance=_read_brake_balance(r.sub("brake_balance")),
     )
     top = min(o.theta / 5.0, 0.2 * o.rate_hz)
     if o.speed_feedback > top:

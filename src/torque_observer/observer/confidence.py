@@ -9,7 +9,9 @@ from four sources, taken as independent (docs/design.md s.7):
   (a calibrated law away from its fitted slips), plus the evidence that the law is off where it
   cannot be adapted: the share of the driven axle's force the loop's bias still explains, with
   the accelerometer the share of the law's forces it contradicts at the speed integrated from
-  it alone (:func:`.aided._witness`: in braking, where nothing else says which axle is off).
+  it alone (:func:`.aided._witness`: in braking, where nothing else says which axle is off;
+  with the car's brake balance known and its condition holding, :mod:`.balance`, the torques'
+  front share off the balance and the balance's own uncertainty instead, since it says).
   Not the driven axle's adapted scale on the undriven axle: worn driven tyres (the undriven
   axle right) and a wet road (off too) move it alike, so it says nothing of that axle;
 * **the grade** the chassis row may get wrong, ``Rl M sigma_g / 4``: with the accelerometer the
@@ -120,6 +122,13 @@ def confidence(
         b = bias if bias >= 0.0 else -bias
         floor = d.friction_force * m.mass * G  # (a share of ~0 force says nothing)
         share = b / (al if al > floor else floor)
+    s_bal = p.balance.sigma
+    if p.balance.active:
+        # the brake balance moves both axles' scales (:mod:`.balance`)
+        for axle in range(2):
+            kb: float = s.scale[axle]
+            mb = kb - 1.0 if kb >= 1.0 else 1.0 - kb
+            moved = mb if mb > moved else moved
     # with the accelerometer: the law's forces it contradicts (either axle's: not told apart)
     witness = 0.0 if s.aid is None else s.aid.law_share
     # a friction ceiling from a wheel lock (:func:`.aided._lock`): the law's peak is wrong, and
@@ -157,8 +166,12 @@ def confidence(
             s_law += 1.0
         var = ms[0] if axle == 0 else ms[1]
         # the force the accelerometer says the law misses may sit on either axle (the brake
-        # split is unknown): all of it on this axle, half per wheel, is the 2-sigma case
+        # split is unknown): all of it on this axle, half per wheel, is the 2-sigma case;
+        # while the brake balance holds (:mod:`.balance`) the split is known, to the
+        # torques' share off it now and the balance's own uncertainty, half per wheel
         e_wit = m.r0 * witness * spread * 0.25
+        if s.split == s.split:
+            e_wit = 0.5 * m.r0 * spread * math.sqrt(s.split * s.split + s_bal * s_bal)
         pub_ms = 0.0
         for i in range(2 * axle, 2 * axle + 2):
             rl = m.r0  # (the loaded radius is within a few % of it)

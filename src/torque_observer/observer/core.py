@@ -39,6 +39,8 @@ from .aided import (
     speed_rate,
     start,
 )
+from .balance import adapt as adapt_balance
+from .balance import holds as balance_holds
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
@@ -118,6 +120,11 @@ def step(
     wr4: Floats = tuple(wr)
     fz4: Floats = tuple(fz)
     scale: Floats = loop.scale
+    t_brake = (s.t_brake if s.t_brake < t else t) if brake else math.inf
+    split = math.nan
+    if p.balance.active and balance_holds(p, s, t, wr4, t_brake):
+        # braking on the brake system's own split: the axles' friction scales follow it
+        scale, split = adapt_balance(p, s, h, scale)
     aid: AidState | None = None
     gam = 0.0
     cap = math.inf
@@ -175,7 +182,7 @@ def step(
     t_init = t if (vx if vx >= 0.0 else -vx) < p.low_speed else loop.t_init
     new = State(
         t, tuple(w_new), tuple(tau_new), vx, om1, tuple(us), tuple(forces), tuple(dfdvs), t_init,
-        loop.loop, ax, scale, aid, loop.radius, check,
+        loop.loop, ax, scale, aid, loop.radius, check, t_brake, split,
     )
     return new, free
 

@@ -8,6 +8,7 @@ fixed-length tuple is an unboxed C struct, which ``x[i]`` in a loop would box ag
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 Vec4 = tuple[float, float, float, float]
@@ -112,6 +113,22 @@ class ConfidenceParams:
 
 
 @dataclass(frozen=True)
+class BalanceParams:
+    """The car's brake balance (:mod:`.balance`): the front axle's share of the brake torque at
+    equal line pressure, below where EBD or ABS change it. NaN (the default): not known, off."""
+
+    front_share: float = math.nan  #: [-] the front axle's share of the four wheels' torque
+    sigma: float = 0.02  #: [-] its 1-sigma uncertainty (pad friction, front against rear)
+    max_decel: float = 4.0  #: [m/s^2] the split holds up to this deceleration (EBD above)
+    time: float = 0.2  #: [s] time constant of the per-axle friction scales it adapts
+
+    @property
+    def active(self) -> bool:
+        """Is a balance configured?"""
+        return self.front_share == self.front_share
+
+
+@dataclass(frozen=True)
 class WheelTiming:
     """How the wheel-speed readings lag their frames' timestamps (the ABS unit's spec;
     :func:`torque_observer.model.reading_lag`): the published speed is moved over that lag with
@@ -141,6 +158,7 @@ class Params:
     aid: AidParams = AidParams()
     confidence: ConfidenceParams = ConfidenceParams()
     wheel_timing: WheelTiming = WheelTiming()
+    balance: BalanceParams = BalanceParams()
 
 
 def settle_time(theta: float, speed_feedback: float, n_driven: int) -> float:

@@ -78,13 +78,14 @@ class State(Record):
     """Observer state at sample time ``t``, plus the inputs of that sample (for the hold)."""
 
     _fields = ("t", "w", "tau", "vx", "omega", "u", "force", "dfdv", "t_init", "loop", "ax",
-               "scale", "aid", "radius", "check")
+               "scale", "aid", "radius", "check", "t_brake", "split")
 
     def __init__(
         self, t: float, w: Floats, tau: Floats, vx: float, omega: Floats, u: Floats,
         force: Floats, dfdv: Floats, t_init: float, loop: LoopState = LOOP_START,
         ax: float | None = None, scale: Floats = (1.0, 1.0), aid: AidState | None = None,
         radius: Floats = (1.0, 1.0), check: AxCheck | None = None,
+        t_brake: float = math.inf, split: float = math.nan,
     ) -> None:
         self.t = t
         self.w = w  #: estimated wheel speeds [rad/s] (eq. 10/11)
@@ -109,6 +110,11 @@ class State(Record):
         #: the accelerometer's plausibility (:func:`.aided.check_step`; None: no accelerometer
         #: yet); while it holds the sensor faulty, ``aid`` is None
         self.check = check
+        #: since when the brake is on [s] (inf: off, or no brake status)
+        self.t_brake = t_brake
+        #: the front axle's share of the torques less the configured brake balance [-], while
+        #: the balance's condition holds (:mod:`.balance`; NaN: it does not, or none is set)
+        self.split = split
 
 
 @final

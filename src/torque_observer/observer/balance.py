@@ -1,0 +1,108 @@
+"""The car's brake balance as a measurement of the split between the axles (project).
+
+Not in the seed. In braking the observer's total force is right (the chassis row follows the
+wheels' deceleration, with the accelerometer the force balance holds it), but how that total
+splits between the axles is the law's: a law whose friction is wrong on one axle (worn front
+tyres) or on both by different amounts (the dry law on a wet road, the undriven axle never
+adapted) splits it wrongly, and nothing in the wheel speeds says so (docs/design.md s.7). The
+brake system does: below EBD and ABS intervention the line pressure is the same at every wheel
+and each axle's brake torque is its gain times it, so the front axle carries the share
+
+    beta = 2 k_front / (2 k_front + 2 k_rear)
+
+of the four wheels' brake torque (``observer.brake_balance.front_share``; 0.70 on the simulated
+car: 15.5 and 6.6 N m/bar per wheel). The observer's torques are the applied torques
+(``T = Iw domega/dt + Rl Fx + M_rr``), so with no drive torque they are the brake torques and
+their front share must be ``beta``.
+
+Observability condition, all of (:func:`holds`): the brake on for :data:`BRAKE_DELAY` (the
+drive's ramp-out before the clutch opens, the rows' settling); the estimate established (above
+``low_speed``, ``settle_time`` after an initialisation); no wheel beyond ``max_slip`` at the
+chassis row's speed (a sliding wheel's torque is ABS's and the law's least known part) and none
+past a friction ceiling (:func:`.aided._lock`: its force does not move with its scale); the
+law's deceleration below ``max_decel`` (EBD would lower the rear pressure above it); both axles
+braking, each with at least :data:`MIN_FORCE` M g. Then a share ``h / time`` of the front
+axle's torque beyond ``beta`` of the total, ``T_F - beta T``, moves between the axles' friction
+scales at the current speed: the front axle's law force by ``dF = (h / time) (beta T - T_F) /
+R0``, the rear's by ``-dF``, ``k += k dF / L`` with ``L`` each axle's law force (the driven
+axle's without the loop's bias), so the law's total at that speed, and with it the speed, does
+not move. The common level of the two scales is not observable in braking (s.7): this keeps
+it where the speed put it. Bounded like the driven axle's scale (``friction_min``,
+``friction_max``); it holds when the condition fails.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Final
+
+from ..model import G
+from .params import Floats, Params
+from .state import State
+
+#: The brake must have been on this long [s] before its torques are taken as the balance's:
+#: the drive's torque ramps out and the clutch opens (0.1 s on the simulated car), and the
+#: high-gain rows follow the brake's onset within ~2 / theta.
+BRAKE_DELAY: Final = 0.2
+#: Each axle's law force must be at least this share of M g [-]: below it the relative update of
+#: its scale would divide by ~0, and the rolling and drag terms are a large part of the torque.
+MIN_FORCE: Final = 0.005
+
+
+def holds(p: Params, s: State, t: float, wr: Floats, t_brake: float) -> bool:
+    """Does the balance's observability condition hold at ``t`` [s], from the state ``s``
+    before the step, the surface speeds ``wr`` [m/s] of this sample and the brake on since
+    ``t_brake`` [s] (inf: off)? (Module docstring.)"""
+    b = p.balance
+    vx = s.vx
+    av = vx if vx >= 0.0 else -vx
+    if (t - t_brake < BRAKE_DELAY or av < p.low_speed or av <= 0.0
+            or s.t - s.t_init < p.settle_time):
+        return False
+    sd: Floats = s.dfdv
+    f: Floats = s.force
+    total = 0.0
+    for i in range(4):
+        g = (wr[i] - vx) / av
+        if (g if g >= 0.0 else -g) > p.aid.max_slip or sd[i] == 0.0:
+            return False
+        total += f[i]
+    decel = -total / p.vehicle.mass if vx >= 0.0 else total / p.vehicle.mass
+    return 0.0 < decel <= b.max_decel
+
+
+def adapt(p: Params, s: State, h: float, scale: Floats) -> tuple[Floats, float]:
+    """The friction scales (front, rear) after one step of ``h`` [s] and the split's
+    deviation: the front axle's share of the observer's torques in ``s`` less the balance's
+    [-] (NaN: an axle's force too small to say). The caller checks :func:`holds` first."""
+    b = p.balance
+    m = p.vehicle
+    d = p.drivetrain
+    tau: Floats = s.tau
+    f: Floats = s.force
+    t_front = m.inertia[0] * tau[0] + m.inertia[1] * tau[1]
+    t_total = t_front + m.inertia[2] * tau[2] + m.inertia[3] * tau[3]
+    # the axles' law forces: the driven axle's without the loop's bias
+    l_front = f[0] + f[1]
+    l_rear = f[2] + f[3]
+    if d.n_driven < 4:
+        if d.driven[0]:
+            l_front -= s.loop.bias
+        else:
+            l_rear -= s.loop.bias
+    floor = MIN_FORCE * m.mass * G
+    sign = -1.0 if s.vx >= 0.0 else 1.0  # braking forces oppose the motion
+    if sign * l_front < floor or sign * l_rear < floor or sign * t_total <= 0.0:
+        return scale, math.nan
+    dev = t_front / t_total - b.front_share
+    # the front axle's law force moves by a share of its miss, the rear's by as much the other
+    # way (dev T = T_F - beta T [N m])
+    df = -h / (b.time + h) * dev * t_total / m.r0
+    k_front: float = scale[0]
+    k_rear: float = scale[1]
+    k_front *= 1.0 + df / l_front
+    k_rear *= 1.0 - df / l_rear
+    lo, hi = d.friction_min, d.friction_max
+    k_front = lo if k_front < lo else hi if k_front > hi else k_front
+    k_rear = lo if k_rear < lo else hi if k_rear > hi else k_rear
+    return (k_front, k_rear), dev

@@ -1,0 +1,114 @@
+"""The car's brake balance as the split between the axles (``observer.brake_balance``).
+
+The figures are the independent simulator's truth against the estimates of the daemon's replay
+path (``evaluate.run_scenario``), the observer not told about the road; the car's configuration
+is the simulated car's, the overlays docs/results.md uses (docs/results/config/).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+from pathlib import Path
+
+import pytest
+
+from torque_observer.config import load_config, parse_config, read_yaml, to_dict
+from torque_observer.errors import ConfigError
+from torque_observer.evaluate import compute_metrics, run_scenario
+from torque_observer.merge import merge
+from torque_observer.observer import Observer
+from torque_observer.sim.params import BrakeParams
+
+REPO = Path(__file__).resolve().parents[1]
+CAR = REPO / "config" / "simulated-car.yaml"
+OVERLAYS = REPO / "docs" / "results" / "config"
+
+
+@cache
+def run(scenario: str, *overlays: str):
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    r = run_scenario(scenario, parse_config(tree, str(CAR)))
+    return r, compute_metrics(r)
+
+
+def pct(m) -> list[float]:
+    return [w.torque_pct for w in m.wheels]
+
+
+def test_the_overlay_is_the_simulators_balance():
+    """The overlay's share is the simulator's gains' (the same line pressure at every wheel)."""
+    b = BrakeParams()
+    cfg = load_config(CAR, [OVERLAYS / "brake-balance.yaml"]).observer.brake_balance
+    assert cfg is not None
+    assert cfg.front_share == pytest.approx(b.front_gain / (b.front_gain + b.rear_gain), abs=1e-4)
+
+
+@pytest.mark.slow
+def test_worn_front_tyres_braking_only_are_split_by_the_balance():
+    """Worn front tyres (70 % friction) in a stop with no traction before it: the law's split
+    puts 27 % of peak on the rears; with the brake balance known every wheel is within 3 %
+    (issue 12's worn-tyre target). The front's scale falls and the rear's rises: only their
+    ratio is observable, their common level stays where the law's speed put it."""
+    _, before = run("worn-front-tires", "accelerometer")
+    r, after = run("worn-front-tires", "accelerometer", "brake-balance")
+    assert max(pct(before)) > 20.0  # the case is a real one
+    assert max(pct(after)) <= 3.0, pct(after)
+    front, rear = r.friction[-1]
+    assert front < 0.95 and rear > 1.05 and front / rear < 0.8
+
+
+@pytest.mark.slow
+def test_nominal_braking_keeps_its_scales_with_the_right_balance():
+    """Where the law is right the right balance moves nothing that matters: the scales stay
+    within 5 % of 1 and no wheel's error grows by more than 0.1 point."""
+    r, after = run("nominal-braking", "accelerometer", "brake-balance")
+    _, before = run("nominal-braking", "accelerometer")
+    for k in r.friction[-1]:
+        assert abs(k - 1.0) < 0.05
+    for a, b in zip(pct(after), pct(before), strict=True):
+        assert a <= b + 0.1
+
+
+def test_the_scales_hold_without_a_brake_signal():
+    """The balance needs the brake on: without a brake status nothing adapts."""
+    obs = Observer(load_config(CAR, [OVERLAYS / "brake-balance.yaml"]))
+    r = 0.31
+    for k in range(300):
+        t = 0.01 * k
+        v = 25.0 - 6.0 * t
+        est = obs.update(t, [v / r * 0.97] * 2 + [v / r * 0.98] * 2, [4500.0] * 2 + [2500.0] * 2)
+    assert est.scale == (1.0, 1.0)
+    assert obs.state is not None and math.isnan(obs.state.split)
+
+
+def _errors(tree) -> list[str]:
+    with pytest.raises(ConfigError) as err:
+        parse_config(tree, "test")
+    return [f"{k}: {m}" for k, m in err.value.errors]
+
+
+def test_bad_balances_name_their_key():
+    base = read_yaml(CAR)
+    bad = {"front_share": 1.2, "sigma": -0.1, "max_decel": "high", "time": 0, "ratio": 2}
+    errors = _errors(merge(base, {"observer": {"brake_balance": bad}}))
+    for key in ("front_share", "sigma", "max_decel", "time", "ratio"):
+        assert any(e.startswith(f"observer.brake_balance.{key}:") for e in errors), errors
+    errors = _errors(merge(base, {"observer": {"brake_balance": {"sigma": 0.01}}}))
+    assert errors == ["observer.brake_balance.front_share: is required"]
+    errors = _errors(merge(base, {"observer": {"brake_balance": 0.7}}))
+    assert errors == ["observer.brake_balance: must be a mapping, got float"]
+
+
+def test_the_balance_is_off_by_default_and_printed_when_set():
+    assert load_config(CAR).observer.brake_balance is None
+    assert to_dict(load_config(CAR).observer)["brake_balance"] is None
+    tree = to_dict(load_config(CAR, [OVERLAYS / "brake-balance.yaml"]))
+    assert tree["observer"]["brake_balance"] == {
+        "front_share": 0.7014, "sigma": 0.01, "max_decel": 10.0, "time": 0.2}
+    # what check-config prints loads again to the same configuration
+    again = parse_config(tree, "printed")
+    assert again.observer.brake_balance == load_config(
+        CAR, [OVERLAYS / "brake-balance.yaml"]).observer.brake_balance
