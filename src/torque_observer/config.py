@@ -354,13 +354,10 @@ def _read_wheel_speed_timing(r: Reader) -> WheelSpeedTiming:
     return out
 
 
-def _read_brake_balance(r: Reader) -> BrakeBalance | None:
-    """``observer.brake_balance``: ``null`` (off), or ``front_share`` within 0.05-0.95 (the
-    front axle's share of the brake torque), ``sigma`` 0-0.2, ``max_decel`` [m/s^2] 0.5-20 and
-    ``time`` [s] 0.01-3600."""
-    if not r.present:
-        r.finish()
-        return None
+def _read_brake_balance(r: Reader) -> BrakeBalance:
+    """``observer.brake_balance`` (a mapping; ``null``: off): ``front_share`` within 0.05-0.95
+    (the front axle's share of the brake torque), ``sigma`` 0-0.2, ``max_decel`` [m/s^2]
+    0.5-20 and ``time`` [s] 0.01-3600."""
     d = BrakeBalance(front_share=math.nan)
     out = BrakeBalance(
         front_share=r.number("front_share", ge=0.05, le=0.95),
@@ -374,6 +371,7 @@ def _read_brake_balance(r: Reader) -> BrakeBalance | None:
 
 def _read_observer(r: Reader) -> ObserverConfig:
     d = ObserverConfig()
+    balance = r.sub("brake_balance")  # (a value that is no mapping is reported here)
     o = ObserverConfig(
         theta=r.number("theta", d.theta, ge=1.0, le=20_000),
         rate_hz=r.number("rate_hz", d.rate_hz, ge=1.0, le=10_000),
@@ -399,7 +397,8 @@ def _read_observer(r: Reader) -> ObserverConfig:
         grade_rate=r.number("grade_rate", d.grade_rate, ge=0, le=10),
         lock_time=r.number("lock_time", d.lock_time, ge=0, le=3600),
         wheel_speed_timing=_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
-        brake_balance=_read_brake_balance(r.sub("brake_balance")),
+        brake_balance=(_read_brake_balance(balance)
+                       if isinstance(r.data.get("brake_balance"), Mapping) else None),
     )
     top = min(o.theta / 5.0, 0.2 * o.rate_hz)
     if o.speed_feedback > top:
