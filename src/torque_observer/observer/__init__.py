@@ -10,6 +10,8 @@ Per wheel ``i`` (order FL, FR, RL, RR) the observer carries the estimated wheel 
   with the tyre model (eqs. 1-6) of :mod:`torque_observer.model` at the measured wheel speeds
   (project: output injection) and optional drag and rolling resistance (project);
 * :mod:`.drivetrain`: the speed/bias loop of the free-rolling undriven wheels (project);
+* :mod:`.balance`: the car's brake balance as the split between the axles in braking
+  (project);
 * :mod:`.smoother`: the optional output smoother (project);
 * :mod:`.core`: the step, low-speed handling and re-initialisation (project), and
   :class:`Observer`.

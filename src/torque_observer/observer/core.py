@@ -3,7 +3,8 @@
 One step (:func:`step`) from the state at the previous sample to the new one:
 
 1. loads clipped, radii ``Rl`` (eq. 2) and ``Rr`` (eq. 4) from :mod:`torque_observer.model`;
-2. the drivetrain's speed/bias loop (:mod:`.drivetrain`, project);
+2. the drivetrain's speed/bias loop (:mod:`.drivetrain`, project), and in braking with the
+   car's brake balance known, the axles' friction scales (:mod:`.balance`, project);
 3. the chassis row, the vehicle speed, implicit (:mod:`.chassis`; seed eqs. 7, 10/11);
 4. per wheel the model term ``u = -(Rl Fx + M_rr) / Iw`` (eq. 1/7; ``M_rr`` project) and the
    exact first-order hold of the seed's high-gain rows (:mod:`.hold`; eqs. 10/11):
