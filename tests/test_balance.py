@@ -134,3 +134,24 @@ def test_the_balance_is_off_by_default_and_printed_when_set():
     again = parse_config(tree, "printed")
     assert again.observer.brake_balance == load_config(
         CAR, [OVERLAYS / "brake-balance.yaml"]).observer.brake_balance
+
+
+def test_compiled_and_pure_give_the_same_estimates_with_the_balance():
+    """The balance's step, compiled (mypyc) and as plain Python: the same estimates to the bit,
+    on a stop whose fronts slip more than the balance says (so the scales move)."""
+    from torque_observer.compiled import load_pure
+
+    pure = load_pure("observer.core")
+    cfg = load_config(CAR, [OVERLAYS / "brake-balance.yaml"])
+    a, b = Observer(cfg), pure.Observer(cfg)
+    v = 25.0
+    for k in range(250):
+        brake = k >= 50  # rolling free first: the speed from the rear wheels
+        v -= 0.05 if brake else 0.0
+        w = v / 0.305
+        omega = (0.95 * w, 0.95 * w, 0.985 * w, 0.985 * w) if brake else (w, w, w, w)
+        load = (4900.0, 4900.0, 1950.0, 1950.0)
+        t = 0.01 * k + (0.002 if k % 7 == 0 else 0.0)
+        ea, eb = a.update(t, omega, load, brake), b.update(t, omega, load, brake)
+        assert repr(ea) == repr(eb), k
+    assert ea.scale != (1.0, 1.0)
