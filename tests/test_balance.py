@@ -103,7 +103,7 @@ def test_the_scales_hold_without_a_brake_signal():
         v = 25.0 - 6.0 * t
         est = obs.update(t, [v / r * 0.97] * 2 + [v / r * 0.98] * 2, [4500.0] * 2 + [2500.0] * 2)
     assert est.scale == (1.0, 1.0)
-    assert obs.state is not None and math.isnan(obs.state.split)
+    assert obs.state is not None and obs.state.split == math.inf
 
 
 def _errors(tree) -> list[str]:

@@ -74,7 +74,7 @@ def holds(p: Params, s: State, t: float, wr: Floats, t_brake: float) -> bool:
 def adapt(p: Params, s: State, h: float, scale: Floats) -> tuple[Floats, float]:
     """The friction scales (front, rear) after one step of ``h`` [s] and the split's
     deviation: the front axle's share of the observer's torques in ``s`` less the balance's
-    [-] (NaN: an axle's force too small to say). The caller checks :func:`holds` first."""
+    [-] (inf: an axle's force too small to say). The caller checks :func:`holds` first."""
     b = p.balance
     m = p.vehicle
     d = p.drivetrain
@@ -93,7 +93,7 @@ def adapt(p: Params, s: State, h: float, scale: Floats) -> tuple[Floats, float]:
     floor = MIN_FORCE * m.mass * G
     sign = -1.0 if s.vx >= 0.0 else 1.0  # braking forces oppose the motion
     if sign * l_front < floor or sign * l_rear < floor or sign * t_total <= 0.0:
-        return scale, math.nan
+        return scale, math.inf
     dev = t_front / t_total - b.front_share
     # the front axle's law force moves by a share of its miss, the rear's by as much the other
     # way (dev T = T_F - beta T [N m])

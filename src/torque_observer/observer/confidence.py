@@ -170,7 +170,7 @@ def confidence(
         # while the brake balance holds (:mod:`.balance`) the split is known, to the
         # torques' share off it now and the balance's own uncertainty, half per wheel
         e_wit = m.r0 * witness * spread * 0.25
-        if s.split == s.split:
+        if s.split != math.inf:
             e_wit = 0.5 * m.r0 * spread * math.sqrt(s.split * s.split + s_bal * s_bal)
         pub_ms = 0.0
         for i in range(2 * axle, 2 * axle + 2):

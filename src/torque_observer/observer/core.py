@@ -122,7 +122,7 @@ def step(
     fz4: Floats = tuple(fz)
     scale: Floats = loop.scale
     t_brake = (s.t_brake if s.t_brake < t else t) if brake else math.inf
-    split = math.nan
+    split = math.inf
     if p.balance.active and balance_holds(p, s, t, wr4, t_brake):
         # braking on the brake system's own split: the axles' friction scales follow it
         scale, split = adapt_balance(p, s, h, scale)

@@ -85,7 +85,7 @@ class State(Record):
         force: Floats, dfdv: Floats, t_init: float, loop: LoopState = LOOP_START,
         ax: float | None = None, scale: Floats = (1.0, 1.0), aid: AidState | None = None,
         radius: Floats = (1.0, 1.0), check: AxCheck | None = None,
-        t_brake: float = math.inf, split: float = math.nan,
+        t_brake: float = math.inf, split: float = math.inf,
     ) -> None:
         self.t = t
         self.w = w  #: estimated wheel speeds [rad/s] (eq. 10/11)
@@ -113,7 +113,8 @@ class State(Record):
         #: since when the brake is on [s] (inf: off, or no brake status)
         self.t_brake = t_brake
         #: the front axle's share of the torques less the configured brake balance [-], while
-        #: the balance's condition holds (:mod:`.balance`; NaN: it does not, or none is set)
+        #: the balance's condition holds (:mod:`.balance`; inf: it does not, or none is set;
+        #: not NaN, which would make a state unequal to itself)
         self.split = split
 
 
