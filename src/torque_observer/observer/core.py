@@ -3,7 +3,8 @@
 One step (:func:`step`) from the state at the previous sample to the new one:
 
 1. loads clipped, radii ``Rl`` (eq. 2) and ``Rr`` (eq. 4) from :mod:`torque_observer.model`;
-2. the drivetrain's speed/bias loop (:mod:`.drivetrain`, project);
+2. the drivetrain's speed/bias loop (:mod:`.drivetrain`, project), and in braking with the
+   car's brake balance known, the axles' friction scales (:mod:`.balance`, project);
 3. the chassis row, the vehicle speed, implicit (:mod:`.chassis`; seed eqs. 7, 10/11);
 4. per wheel the model term ``u = -(Rl Fx + M_rr) / Iw`` (eq. 1/7; ``M_rr`` project) and the
    exact first-order hold of the seed's high-gain rows (:mod:`.hold`; eqs. 10/11):
@@ -39,6 +40,8 @@ from .aided import (
     speed_rate,
     start,
 )
+from .balance import adapt as adapt_balance
+from .balance import holds as balance_holds
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
@@ -118,6 +121,11 @@ def step(
     wr4: Floats = tuple(wr)
     fz4: Floats = tuple(fz)
     scale: Floats = loop.scale
+    t_brake = (s.t_brake if s.t_brake < t else t) if brake else math.inf
+    split = math.inf
+    if p.balance.active and balance_holds(p, s, t, wr4, t_brake):
+        # braking on the brake system's own split: the axles' friction scales follow it
+        scale, split = adapt_balance(p, s, h, scale)
     aid: AidState | None = None
     gam = 0.0
     cap = math.inf
@@ -175,7 +183,7 @@ def step(
     t_init = t if (vx if vx >= 0.0 else -vx) < p.low_speed else loop.t_init
     new = State(
         t, tuple(w_new), tuple(tau_new), vx, om1, tuple(us), tuple(forces), tuple(dfdvs), t_init,
-        loop.loop, ax, scale, aid, loop.radius, check,
+        loop.loop, ax, scale, aid, loop.radius, check, t_brake, split,
     )
     return new, free
 
