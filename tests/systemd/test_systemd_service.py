@@ -321,9 +321,10 @@ def test_stop_is_clean_and_within_a_second(deployed: dict[str, Any]) -> None:
     res = subprocess.run(["systemctl", "stop", UNIT], capture_output=True, text=True,
                          timeout=60, check=False)
     assert res.returncode == 0, res.stderr
-    p = show("ActiveState")
-    # an inactive unit is garbage-collected at once (its ExecMain* properties with it): the
-    # exit status and the time come from systemd's own journal lines for the unit
+    # an inactive unit is garbage-collected at once (its ExecMain* properties with it), and
+    # ``systemctl show`` on a collected unit can hang in this guest (listed_state): its state
+    # comes from list-units, the exit status and the time from systemd's own journal lines
+    p = {"ActiveState": listed_state()[1]}
     entries = journal(t0)
     text = "\n".join(str(e.get("MESSAGE", "")) for e in entries)
     done = [e for e in entries if "Deactivated successfully" in str(e.get("MESSAGE", ""))]
