@@ -328,12 +328,25 @@ def test_stop_is_clean_and_within_a_second(deployed: dict[str, Any]) -> None:
     entries = journal(t0)
     text = "\n".join(str(e.get("MESSAGE", "")) for e in entries)
     done = [e for e in entries if "Deactivated successfully" in str(e.get("MESSAGE", ""))]
-    record("stop", {"state": p["ActiveState"], "journal": text[-600:],
-                    "deactivated_after_s": round((int(done[0]["__MONOTONIC_TIMESTAMP"]) - t0)
-                                                 / 1e6, 3) if done else None})
+    # PID 1 logs "Stopping ..." as its stop job begins, just before it sends SIGTERM: from
+    # there to "Deactivated successfully" is the daemon's own exit; before it, systemctl's
+    # call and PID 1's job in the emulated guest, which are not the daemon's
+    stopping = [e for e in entries if str(e.get("MESSAGE", "")).startswith("Stopping ")]
+
+    def after(e: dict[str, Any], since: int) -> float:
+        return (int(e["__MONOTONIC_TIMESTAMP"]) - since) / 1e6
+
+    record("stop", {
+        "state": p["ActiveState"], "journal": text[-600:],
+        "deactivated_after_s": round(after(done[0], t0), 3) if done else None,
+        "stopping_after_s": round(after(stopping[0], t0), 3) if stopping else None,
+        "exit_s": round(after(done[0], int(stopping[0]["__MONOTONIC_TIMESTAMP"])), 3)
+        if done and stopping else None})
     assert p["ActiveState"] == "inactive", p
     assert done, f"no 'Deactivated successfully' (clean exit) in the journal:\n{text}"
+    assert stopping, f"no 'Stopping ...' (the stop job) in the journal:\n{text}"
     for bad in ("Main process exited, code=", "Failed with result", "SIGKILL", "timed out"):
         assert bad not in text, f"{bad!r} in the journal:\n{text}"
-    took = (int(done[0]["__MONOTONIC_TIMESTAMP"]) - t0) / 1e6
-    assert took < 1.0, f"the unit took {took:.2f} s to stop after systemctl stop"
+    took = after(done[0], int(stopping[0]["__MONOTONIC_TIMESTAMP"]))
+    assert took < 1.0, (f"the daemon took {took:.2f} s to exit after its stop job began "
+                        f"({after(done[0], t0):.2f} s after systemctl stop was called)")
