@@ -9,35 +9,17 @@ the ones docs/results.md uses (docs/results/config/accelerometer.yaml, friction.
 from __future__ import annotations
 
 from functools import cache
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from scenario_runs import CAR, OVERLAYS, pct, run
 from torque_observer.config import parse_config, read_yaml
 from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
 from torque_observer.model import G
 
 pytestmark = pytest.mark.slow
-
-REPO = Path(__file__).resolve().parents[1]
-CAR = REPO / "config" / "simulated-car.yaml"
-OVERLAYS = REPO / "docs" / "results" / "config"
-
-
-@cache
-def run(scenario: str, *overlays: str):
-    tree = read_yaml(CAR)
-    for name in overlays:
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    r = run_scenario(scenario, parse_config(tree, str(CAR)))
-    return r, compute_metrics(r)
-
-
-def pct(m) -> list[float]:
-    return [w.torque_pct for w in m.wheels]
-
 
 @pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
 def test_the_accelerometer_gives_the_grade_the_wheels_cannot(scenario):

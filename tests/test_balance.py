@@ -8,34 +8,15 @@ is the simulated car's, the overlays docs/results.md uses (docs/results/config/)
 from __future__ import annotations
 
 import math
-from functools import cache
-from pathlib import Path
 
 import pytest
 
+from scenario_runs import CAR, OVERLAYS, pct, run
 from torque_observer.config import load_config, parse_config, read_yaml, to_dict
 from torque_observer.errors import ConfigError
-from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
 from torque_observer.observer import Observer
 from torque_observer.sim.params import BrakeParams
-
-REPO = Path(__file__).resolve().parents[1]
-CAR = REPO / "config" / "simulated-car.yaml"
-OVERLAYS = REPO / "docs" / "results" / "config"
-
-
-@cache
-def run(scenario: str, *overlays: str):
-    tree = read_yaml(CAR)
-    for name in overlays:
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    r = run_scenario(scenario, parse_config(tree, str(CAR)))
-    return r, compute_metrics(r)
-
-
-def pct(m) -> list[float]:
-    return [w.torque_pct for w in m.wheels]
 
 
 def test_the_overlay_is_the_simulators_balance():

@@ -1,0 +1,30 @@
+"""Scenario runs the aiding and brake-balance tests share: the simulated car with the overlays
+docs/results.md uses (docs/results/config/), through the replay path, cached per call."""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+from torque_observer.config import parse_config, read_yaml
+from torque_observer.evaluate import compute_metrics, run_scenario
+from torque_observer.merge import merge
+
+REPO = Path(__file__).resolve().parents[1]
+CAR = REPO / "config" / "simulated-car.yaml"
+OVERLAYS = REPO / "docs" / "results" / "config"
+
+
+@cache
+def run(scenario: str, *overlays: str):
+    """The scenario's run and its metrics with the named overlays merged onto the car."""
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    r = run_scenario(scenario, parse_config(tree, str(CAR)))
+    return r, compute_metrics(r)
+
+
+def pct(m) -> list[float]:
+    """Each wheel's torque MAE, % of its peak."""
+    return [w.torque_pct for w in m.wheels]
