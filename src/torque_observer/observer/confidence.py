@@ -57,6 +57,15 @@ RMS_TIME: Final = 0.5
 #: g of grade [-] (a 10 % road): beyond it, the bias is the driven axle's law (a radius error:
 #: 0.25 g of phantom traction), which the speed absorbs in braking.
 HELD_GRADE: Final = 0.1
+#: Without the accelerometer: the time constant [s] over which the loop's bias is regressed on
+#: the driven axle's law force while the loop runs (its slope is the law's scale error there).
+SLOPE_TIME: Final = 5.0
+#: At a brake onset, for this long [s] after the brake comes on, the undriven axle's lag term
+#: takes the driven axle's published rate too, times :data:`ONSET_SHARE` for an undriven rear.
+ONSET_TIME: Final = 0.2
+#: The undriven rear's brake torque per wheel against the driven front's, at most [-]: a rear
+#: brake carries less than the front's (the simulated car's capacities: 1188 / 2790 N m).
+ONSET_SHARE: Final = 0.5
 
 
 @final
@@ -68,6 +77,7 @@ class ConfState:
     def __init__(
         self, t: float, low: Floats, ms: tuple[float, float], last: Floats,
         free_ms: tuple[float, float] = (0.0, 0.0), held: float = 0.0,
+        fit: Floats = (0.0, 0.0, 0.0, 0.0, 0.0),
     ) -> None:
         self.t = t
         self.low = low  #: low-passed raw torque [N m]
@@ -79,6 +89,11 @@ class ConfState:
         #: without the accelerometer: the loop's bias [N] at the last speed reference, held
         #: until the next (a grade or the driven axle's law error, not told apart)
         self.held = held
+        #: without the accelerometer: the loop's bias against the driven axle's law force while
+        #: the loop runs, exponentially weighted over :data:`SLOPE_TIME`: the weight, and the
+        #: weighted sums of the law force, the bias, the force squared and their product
+        #: (:func:`_slope`)
+        self.fit = fit
 
 
 def start(t: float, torque: Vec4, published: Vec4) -> ConfState:
@@ -123,6 +138,8 @@ def confidence(
     driven_axle = -1 if d.n_driven == 4 else (0 if d.driven[0] else 1)
     share = 0.0
     moved = 0.0
+    law = 0.0  # the driven axle's law force, without the bias [N]
+    drv = 0.0  # the driven axle's force now, |sum| [N]
     f4: Floats = s.force
     if driven_axle >= 0:
         k: float = s.scale[driven_axle]
@@ -133,6 +150,7 @@ def confidence(
             if d.driven[i]:
                 law += f4[i]
         al = law if law >= 0.0 else -law
+        drv = law + bias if law + bias >= 0.0 else -(law + bias)
         b = bias if bias >= 0.0 else -bias
         floor = d.friction_force * m.mass * G  # (a share of ~0 force says nothing)
         share = b / (al if al > floor else floor)
@@ -178,8 +196,29 @@ def confidence(
         else:
             ramp = ref_age / c_.reference_age if ref_age < c_.reference_age else 1.0
             held_f = held * ramp / spread if spread > 0.0 else 0.0
+    # without the accelerometer, the law's scale error on the driven axle: the slope of the
+    # loop's bias against the axle's law force while the loop runs (a grade's or a radius's
+    # bias does not grow with the force, a scale error's does); in braking the kinematics put
+    # that error on the axles by their forces, the undriven axle's share included
+    fit = c.fit
+    slope = 0.0
+    if s.aid is None and driven_axle >= 0:
+        if s.t - s.loop.t_ref <= 0.0 and h > 0.0:
+            fit = _fit(fit, h, law, s.loop.bias)
+        slope = _slope(fit, d.friction_force * m.mass * G)
     lag = 2.0 / p.theta
     pub: Floats = published
+    # the driven axle's published rate, for the undriven axle at a brake onset (the pedal
+    # acts on both axles; a slow ramp at low speed reaches the undriven estimate late)
+    onset = 0.0
+    if s.aid is None and driven_axle >= 0 and s.t - s.t_brake < ONSET_TIME and h > 0.0:
+        for i in range(2 * driven_axle, 2 * driven_axle + 2):
+            yd: float = pub[i]
+            ld: float = last4[i]
+            rd = (yd - ld) / h
+            rd = rd if rd >= 0.0 else -rd
+            onset = rd if rd > onset else onset
+        onset *= ONSET_SHARE if driven_axle == 0 else 1.0
     fm0: tuple[float, float] = c.free_ms
     free_ms = [0.0, 0.0]
     # the undriven axle rolls free (brake off for free_delay, no drive): its torque is known
@@ -212,8 +251,14 @@ def confidence(
             # wheel-speed noise (theta h ~ 1), which the noise term counts already
             e_lag = lag * ((y - last) / h if h > 0.0 else 0.0)
             e_held = rl * held_f * (fx if fx >= 0.0 else -fx)
+            e_split = 0.0
+            if axle != driven_axle and driven_axle >= 0:
+                ra = e_lag if e_lag >= 0.0 else -e_lag
+                e_lag = ra if ra > lag * onset else lag * onset
+                if spread > 0.0:
+                    e_split = rl * slope * drv * (fx if fx >= 0.0 else -fx) / spread
             var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit
-                         + e_held * e_held)
+                         + e_held * e_held + e_split * e_split)
             pub_ms += 0.5 * y * y
         fm: float = fm0[axle]
         if free and axle != driven_axle:
@@ -226,7 +271,7 @@ def confidence(
             fm = var
         free_ms[axle] = fm
         out[axle] = math.sqrt(var + c_.floor * c_.floor)
-    new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]), held)
+    new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]), held, fit)
     return new, (out[0], out[1]), mismatch
 
 
@@ -237,3 +282,32 @@ def _grade_sigma(p: Params, s: State) -> float:
     age = s.t - s.loop.t_ref
     c = p.confidence
     return c.grade_error * (age / c.reference_age if age < c.reference_age else 1.0)
+
+
+def _fit(fit: Floats, h: float, law: float, bias: float) -> Floats:
+    """The bias-against-force sums ``fit`` (:attr:`ConfState.fit`) after one more sample of the
+    driven axle's law force ``law`` and the loop's bias ``bias`` [N], ``h`` [s] after the last."""
+    a = h / (SLOPE_TIME + h)
+    w: float = fit[0]
+    sl: float = fit[1]
+    sb: float = fit[2]
+    sll: float = fit[3]
+    slb: float = fit[4]
+    return (w + a * (1.0 - w), sl + a * (law - sl), sb + a * (bias - sb),
+            sll + a * (law * law - sll), slb + a * (law * bias - slb))
+
+
+def _slope(fit: Floats, floor: float) -> float:
+    """|d bias / d law force| [-] of the sums ``fit``: the driven axle's law scale error. 0 while
+    the law force has not spread by ``floor`` [N] (1 sigma) over the weighted samples: one
+    operating point does not tell a scale error from a grade's or a radius's bias."""
+    w: float = fit[0]
+    if w <= 0.0:
+        return 0.0
+    ml = fit[1] / w
+    mb = fit[2] / w
+    vl = fit[3] / w - ml * ml
+    if vl <= floor * floor:
+        return 0.0
+    k = (fit[4] / w - ml * mb) / vl
+    return k if k >= 0.0 else -k
