@@ -204,7 +204,7 @@ def confidence(
     slope = 0.0
     if s.aid is None and driven_axle >= 0:
         if s.t - s.loop.t_ref <= 0.0 and h > 0.0:
-            fit = _fit(fit, h, law, s.loop.bias)
+            fit = _fit(fit, h, law + s.loop.bias, s.loop.bias)
         slope = _slope(fit, d.friction_force * m.mass * G)
     lag = 2.0 / p.theta
     pub: Floats = published
