@@ -75,3 +75,46 @@ def test_without_the_accelerometer_a_radius_error_is_covered():
     2 sigma before."""
     m = metrics("worn-front-radius")
     assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+
+
+def test_without_the_accelerometer_a_worn_driven_axle_covers_the_rear():
+    """Worn front tyres (70 % of the law's friction) with traction before the braking: in the
+    braking the kinematics put the front law's excess partly on the rear (~105 N m per wheel
+    off, 29.7 % beyond 2 sigma before). The loop's bias grew with the driven axle's force in
+    traction (a scale error; a grade's bias does not), and that slope now sizes the rear's
+    share; on the wet mixed drive, where a 3 % rise is the bias's other part and the rear is
+    wet too, it does not over-state the rear."""
+    worn = metrics("worn-front-drive")
+    assert worn.beyond_2sigma[1] <= 5.0, worn.beyond_2sigma
+    assert 1.0 / 3.0 <= worn.sigma_ratio[1] <= 3.0, worn.sigma_ratio
+    wet = metrics("wet-mixed-drive")
+    assert max(wet.beyond_2sigma) <= 5.0, wet.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 3.0 for r in wet.sigma_ratio), wet.sigma_ratio
+
+
+def test_without_the_accelerometer_a_slow_brake_onset_is_covered():
+    """At 4 m/s the undriven rear's estimate has hardly moved 0.1 s after the pedal while the
+    truth ramps (6.5 % beyond 2 sigma before); the driven front's published rate shows the
+    ramp. Nominal braking's fast onset is not over-stated by it."""
+    slow = metrics("low-speed-stop")
+    assert slow.beyond_2sigma[1] <= 5.0, slow.beyond_2sigma
+    nominal = metrics("nominal-braking")
+    assert nominal.sigma_ratio[1] <= 3.0, nominal.sigma_ratio
+
+
+def test_the_slope_tells_a_scale_error_from_a_grade():
+    """The bias regressed on the driven axle's force: a bias proportional to the force (a
+    friction scale error) gives its factor, a constant one (a grade) none, and one operating
+    point (the force not spread by the floor) none."""
+    from torque_observer.observer.confidence import _fit, _slope
+
+    def slope(pairs):
+        fit = (0.0, 0.0, 0.0, 0.0, 0.0)
+        for force, bias in pairs:
+            fit = _fit(fit, 0.01, force, bias)
+        return _slope(fit, 700.0)
+
+    forces = [200.0 + 3000.0 * (i // 100 % 2) for i in range(600)]  # cruise, traction, ...
+    assert slope([(f, -0.4 * f) for f in forces]) == pytest.approx(0.4, rel=1e-6)
+    assert slope([(f, -1000.0) for f in forces]) == pytest.approx(0.0, abs=1e-9)
+    assert slope([(3000.0 + i % 3, -1200.0) for i in range(600)]) == 0.0
