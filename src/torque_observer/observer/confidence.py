@@ -1,7 +1,7 @@
 """How far to trust an estimate (project): a torque uncertainty per axle and a mismatch flag.
 
 Not in the seed. One wheel's torque is ``T = Iw domega/dt + Rl Fx + M_rr``; its error comes
-from five sources, taken as independent (docs/design.md s.7):
+from these sources, taken as independent (docs/design.md s.7):
 
 * **noise** of the estimate itself (the wheel-speed noise through the high gain): the running
   RMS of the raw torque about its own low-pass, per axle;
@@ -27,7 +27,15 @@ from five sources, taken as independent (docs/design.md s.7):
   s.7, "Without the accelerometer: the bias held, and what the loads cannot tell".)
 * **lag** of the high-gain observer behind a changing torque, ``|dT/dt| 2 / theta``, with the
   published torque's rate (the raw torque's change from step to step is mostly the wheel-speed
-  noise, ``theta h ~ 1``, which the noise term counts already).
+  noise, ``theta h ~ 1``, which the noise term counts already); without the accelerometer, for
+  :data:`ONSET_TIME` after the brake comes on, the undriven axle's rate is at least the driven
+  axle's (times :data:`ONSET_SHARE` for an undriven rear): the pedal acts on both, and a slow
+  ramp reaches the undriven estimate late;
+* **the driven law's scale error** on the undriven axle in braking, without the accelerometer:
+  the slope of the loop's bias against the driven axle's force while the loop ran
+  (:func:`_slope`), times the driven axle's force, spread as the held bias
+  (``Rl slope |F_driven| |Fx| / sum|Fx|``): the kinematics split a driven law that over-reads
+  between the axles (the undriven one taken right, the worst case for the split).
 
 An undriven axle that rolls free (brake off for ``free_delay``, no drive) has a known torque,
 ~0: its sigma is the published torques' own RMS about 0 (taken at once when it grows, let go
@@ -58,7 +66,7 @@ RMS_TIME: Final = 0.5
 #: 0.25 g of phantom traction), which the speed absorbs in braking.
 HELD_GRADE: Final = 0.1
 #: Without the accelerometer: the time constant [s] over which the loop's bias is regressed on
-#: the driven axle's law force while the loop runs (its slope is the law's scale error there).
+#: the driven axle's total force while the loop runs (its slope is the law's scale error).
 SLOPE_TIME: Final = 5.0
 #: At a brake onset, for this long [s] after the brake comes on, the undriven axle's lag term
 #: takes the driven axle's published rate too, times :data:`ONSET_SHARE` for an undriven rear.
@@ -89,10 +97,10 @@ class ConfState:
         #: without the accelerometer: the loop's bias [N] at the last speed reference, held
         #: until the next (a grade or the driven axle's law error, not told apart)
         self.held = held
-        #: without the accelerometer: the loop's bias against the driven axle's law force while
-        #: the loop runs, exponentially weighted over :data:`SLOPE_TIME`: the weight, and the
-        #: weighted sums of the law force, the bias, the force squared and their product
-        #: (:func:`_slope`)
+        #: without the accelerometer: the loop's bias against the driven axle's total force
+        #: (law plus bias) while the loop runs, exponentially weighted over :data:`SLOPE_TIME`:
+        #: the weight, and the weighted sums of the force, the bias, the force squared and the
+        #: force times the bias (:func:`_slope`)
         self.fit = fit
 
 
@@ -197,9 +205,10 @@ def confidence(
             ramp = ref_age / c_.reference_age if ref_age < c_.reference_age else 1.0
             held_f = held * ramp / spread if spread > 0.0 else 0.0
     # without the accelerometer, the law's scale error on the driven axle: the slope of the
-    # loop's bias against the axle's law force while the loop runs (a grade's or a radius's
-    # bias does not grow with the force, a scale error's does); in braking the kinematics put
-    # that error on the axles by their forces, the undriven axle's share included
+    # loop's bias against the axle's total force while the loop runs (a grade's or a radius's
+    # bias does not grow with the force, a scale error's does; the radius and friction
+    # adaptations move the bias into the law at a constant total, so they add no slope); in
+    # braking the kinematics put that error on the axles by their forces, the undriven one too
     fit = c.fit
     slope = 0.0
     if s.aid is None and driven_axle >= 0:
@@ -284,23 +293,25 @@ def _grade_sigma(p: Params, s: State) -> float:
     return c.grade_error * (age / c.reference_age if age < c.reference_age else 1.0)
 
 
-def _fit(fit: Floats, h: float, law: float, bias: float) -> Floats:
+def _fit(fit: Floats, h: float, force: float, bias: float) -> Floats:
     """The bias-against-force sums ``fit`` (:attr:`ConfState.fit`) after one more sample of the
-    driven axle's law force ``law`` and the loop's bias ``bias`` [N], ``h`` [s] after the last."""
+    driven axle's total force ``force`` and the loop's bias ``bias`` [N], ``h`` [s] after the
+    last."""
     a = h / (SLOPE_TIME + h)
     w: float = fit[0]
     sl: float = fit[1]
     sb: float = fit[2]
     sll: float = fit[3]
     slb: float = fit[4]
-    return (w + a * (1.0 - w), sl + a * (law - sl), sb + a * (bias - sb),
-            sll + a * (law * law - sll), slb + a * (law * bias - slb))
+    return (w + a * (1.0 - w), sl + a * (force - sl), sb + a * (bias - sb),
+            sll + a * (force * force - sll), slb + a * (force * bias - slb))
 
 
 def _slope(fit: Floats, floor: float) -> float:
-    """|d bias / d law force| [-] of the sums ``fit``: the driven axle's law scale error. 0 while
-    the law force has not spread by ``floor`` [N] (1 sigma) over the weighted samples: one
-    operating point does not tell a scale error from a grade's or a radius's bias."""
+    """|d bias / d force| [-] of the sums ``fit``: the driven axle's law scale error (a scale
+    ``k`` gives ``1 - 1 / k``). 0 while the force has not spread by ``floor`` [N] (1 sigma) over
+    the weighted samples: one operating point does not tell a scale error from a grade's or a
+    radius's bias."""
     w: float = fit[0]
     if w <= 0.0:
         return 0.0
