@@ -207,9 +207,9 @@ def _grades(scenario: str, *overlays: str):
 def test_a_rise_after_a_flat_start_is_grade():
     """The wet mixed drive starts on the flat and climbs 3 % from 60 m on (uncalibrated
     offset, 0.03-0.05 m/s^2 in this seed): the start's sum is offset, the rise's change of it
-    grade, less the 0.05 m/s^2 ``grade_band``. (Taking the sum beyond the offset's 0.3 m/s^2
-    band, as the filter did before it had the offset as a state, gave 0.03 of the rise's
-    0.29.)"""
+    grade, confirmed as one once it has lasted (the ``grade_band`` released). (Taking the sum
+    beyond the offset's 0.3 m/s^2 band, as the filter did before it had the offset as a
+    state, gave 0.03 of the rise's 0.29.)"""
     t, est, truth, x = _grades("wet-mixed-drive", "accelerometer")
     flat = (t > 1.0) & (x < 60.0)
     assert flat.sum() > 50 and np.abs(est[flat]).max() < 0.05
@@ -218,6 +218,23 @@ def test_a_rise_after_a_flat_start_is_grade():
     err = np.abs(est[top] - truth[top])
     # (the traction phase at 9-10.5 s moves the sum by up to 0.1 more: the pitch's transient)
     assert np.median(err) < 0.1 and np.percentile(err, 90) < 0.15, np.percentile(err, [50, 90])
+
+
+def test_the_wet_mixed_drive_meets_its_target_with_the_accelerometer():
+    """Issue 12's target: the wet mixed drive with the dry law within 2 % of peak on every
+    wheel (the observer not told about the road). Where the error was (docs/results.md, "The
+    wet mixed drive in time"): the 3 % rise taken less the band in the free rolling, and the
+    rise held through the last stop while the road's ramp ends. The confirmed grade takes the
+    first, the held grade less its walk the second; against the truth's grade on the 3 %
+    before the last stop the chassis row's reads within 0.08 (median; 0.09 before)."""
+    _, m = run("wet-mixed-drive", "accelerometer", "no-lock")
+    assert max(pct(m)) <= 2.0, pct(m)
+    t, est, truth, x = _grades("wet-mixed-drive", "accelerometer")
+    top = (x > 140.0) & (x < 200.0) & (t < 11.5)
+    assert np.median(np.abs(est[top] - truth[top])) < 0.08
+    stop = t > 12.5  # the last stop, from 0.8 s in: the ramp down ends under the car
+    late = stop & (t < 15.0)
+    assert np.median(est[late] - truth[late]) < 0.05
 
 
 #: A stop on dry asphalt at 25 m/s with a pedal step that locks the front wheels (no ABS is

@@ -61,8 +61,8 @@ def test_a_rise_after_a_flat_start_is_grade_and_the_offset_stays():
     flat = [s for t, s in out if 5.0 < t < 10.0]
     assert all(grade_force(a, s) == 0.0 and abs(s.off - 0.15 / 1.03) < 0.02 for s in flat)
     end = [s for t, s in out if t > 16.0]
-    # the chassis row takes the change beyond grade_band: that much of a grade change is lost
-    assert all(abs(grade_force(a, s) - (g_sin(0.03) - a.grade_band)) < 0.02 for s in end)
+    # the rise is sustained beyond twice grade_band: confirmed, the chassis row takes all of it
+    assert all(abs(grade_force(a, s) - g_sin(0.03)) < 0.02 for s in end)
     assert all(abs(s.off - 0.15 / 1.03) < 0.02 for s in end)
 
 
@@ -78,7 +78,7 @@ def test_an_offset_drifting_while_the_road_rises_reads_as_grade():
         if t > 16.0:
             moved = (drift(t) - drift(0.0)) / 1.03
             assert moved > 0.05  # the case is a real one
-            assert abs(grade_force(a, s) - (g_sin(0.03) - a.grade_band) - moved) < 0.03
+            assert abs(grade_force(a, s) - g_sin(0.03) - moved) < 0.03
             assert abs(s.off - drift(0.0) / 1.03) < 0.03
 
 
@@ -105,3 +105,38 @@ def test_a_calibrated_offset_gives_the_grade_from_the_start():
     a = AidParams(offset=0.1, offset_sigma=0.02)
     out = drive(a, lambda t: 0.08, lambda t: 0.1, 5.0)
     assert grade_force(a, out[-1][1]) == pytest.approx(g_sin(0.08), abs=0.03)
+
+
+def test_a_short_excursion_of_the_sum_is_not_confirmed_as_grade():
+    """The flat road's wander: a pitch transient moves the sum by up to 0.16 m/s^2 for at most
+    0.6 s (docs/design.md s.7). One of 0.15 m/s^2 for 0.6 s keeps the band: the chassis row
+    takes only what is beyond it, and nothing once it is over; the same for 3 s is a grade,
+    and the band is released (the chassis row takes it whole)."""
+    a = AidParams()
+
+    def bump(length: float):
+        return lambda t: 0.1 + (0.15 if 10.0 <= t < 10.0 + length else 0.0)
+    short = drive(a, lambda t: 0.0, bump(0.6), 12.0)
+    assert max(s.confirm for t, s in short) < 0.75
+    assert all(abs(grade_force(a, s)) < 0.15 - a.grade_band + 0.02 for t, s in short)
+    assert all(grade_force(a, s) == 0.0 for t, s in short if t > 11.5)
+    long = drive(a, lambda t: 0.0, bump(3.0), 13.0)
+    late = [s for t, s in long if 12.0 < t < 13.0]
+    assert all(abs(grade_force(a, s) - 0.15 / 1.03) < 0.02 for s in late)
+
+
+def test_a_grade_held_without_a_reference_is_taken_less_its_walk():
+    """Without a speed reference (braking) the grade holds; the chassis row takes it less
+    ``grade_rate sqrt(held)``, what it may have changed by since it was last seen."""
+    a = AidParams()
+    out = drive(a, rise, lambda t: 0.15, 16.0)
+    s = out[-1][1]
+    assert abs(grade_force(a, s) - g_sin(0.03)) < 0.02
+    wr = (SPEED,) * 4
+    fz = (3700.0,) * 4
+    ax = (1.0 + CAR.pitch_gain) * g_sin(0.03) + 0.15
+    t = out[-1][0]
+    for k in range(1, 401):  # 4 s without a reference, the speed held by the kinematics
+        s = aided_step(CAR, a, s, t + k * H, H, ax, ax, wr, fz, (1.0, 1.0), math.nan)
+    assert s.gam == pytest.approx(g_sin(0.03), abs=0.02)
+    assert grade_force(a, s) == pytest.approx(s.gam - a.grade_rate * 2.0, abs=0.01)

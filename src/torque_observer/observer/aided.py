@@ -35,8 +35,11 @@ from 0 over ``grade_settle``); a later change of the sum is grade, because the g
 (``grade_rate``) ten times faster than the offset (``offset_rate``). The chassis row takes
 (:func:`grade_force`) the grade beyond ``grade_band`` (the sum's wander on a flat road) plus
 what the offset has beyond its bound ``offset_sigma`` (so a start on a steep grade is grade
-beyond the bound). A grade from the start within the bound, and an offset that drifts during
-the drive, are not told apart: only a calibrated offset (small ``offset_sigma``) gives those.
+beyond the bound); a grade the kinematics alone confirm for longer than the flat road's pitch
+transients (:func:`_confirm`) is taken whole, and, held through a braking, less its own walk
+since the last reference. A grade from the start within the bound, and an offset that drifts
+during the drive, are not told apart: only a calibrated offset (small ``offset_sigma``) gives
+those.
 The estimate's speed is the filter's.
 """
 
@@ -102,6 +105,15 @@ SUM_TIME: Final = 2.0
 SUM_STEP: Final = 1.0
 #: A faulty accelerometer is taken back after this long [s] of consistent references.
 CLEAR_TIME: Final = 5.0
+#: A grade is confirmed when the filter's grade and the kinematics' own change of the sum
+#: since the start both pass this many ``grade_band`` (same sign) ... (:func:`grade_force`)
+CONFIRM_LEVEL: Final = 2.0
+#: ... on reference samples for this long [s]: on a flat road the sum leaves twice the band for
+#: at most 0.6 s (pitch transients at gear shifts and brake releases; docs/design.md s.7) ...
+CONFIRM_TIME: Final = 0.75
+#: ... and then the band is released over this time [s] (no step in the chassis row's grade);
+#: it comes back as fast once the condition fails.
+RELEASE_TIME: Final = 0.5
 
 
 @final
@@ -115,7 +127,9 @@ class AidState:
         p_vb: float = 0.0, p_gb: float = 0.0, p_bb: float = 0.0, t0: float = 0.0,
         share_ref: float = math.nan, ax_ref: float = 0.0, doubt: bool = False,
         innov: float = math.nan, innov_sd: float = 0.0, contra: bool = False,
-        share_lp: float = math.nan, ax_lp: float = 0.0,
+        share_lp: float = math.nan, ax_lp: float = 0.0, confirm: float = 0.0,
+        held: float = 0.0, kin_v: float = 0.0, kin_sum: float = 0.0, k_vv: float = 0.0,
+        k_vs: float = 0.0, k_ss: float = 0.0, kin_sum0: float = math.nan,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive: the chassis row takes it
@@ -157,6 +171,21 @@ class AidState:
         #: (:data:`PITCH_TIME`; NaN: none yet): what the loads' check compares
         self.share_lp = share_lp
         self.ax_lp = ax_lp
+        #: how long the grade has been confirmed beyond the band [s], counted up on reference
+        #: samples that confirm it, down on the others, within 0 and
+        #: ``CONFIRM_TIME + RELEASE_TIME`` (:func:`grade_force`)
+        self.confirm = confirm
+        #: the time since the last speed reference at this sample [s]
+        self.held = held
+        #: the kinematics alone (no force balance): speed [m/s] and sum of grade and offset
+        #: [m/s^2] from ``ax`` and the speed references, their covariance, and the sum at
+        #: ``2 grade_settle`` after the start (NaN: not yet): what confirms a grade
+        self.kin_v = kin_v
+        self.kin_sum = kin_sum
+        self.k_vv = k_vv
+        self.k_vs = k_vs
+        self.k_ss = k_ss
+        self.kin_sum0 = kin_sum0
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
@@ -164,7 +193,9 @@ def start(a: AidParams, vx: float, t: float) -> AidState:
     of grade and offset unknown (``grade_prior``) and taken as offset, so that the start's sum
     is offset within its bound ``offset_sigma`` and grade beyond (:func:`aided_step`)."""
     return AidState(vx, 0.0, a.speed_prior * a.speed_prior, 0.0, 0.0, t, vx, 0.0, math.inf,
-                    0.0, 0.0, 0.0, a.grade_prior * a.grade_prior, t)
+                    0.0, 0.0, 0.0, a.grade_prior * a.grade_prior, t,
+                    kin_v=vx, k_vv=a.speed_prior * a.speed_prior,
+                    k_ss=a.grade_prior * a.grade_prior)
 
 
 def speed_rate(m: VehicleParams, a: AidParams, ax: float, gam: float, off: float) -> float:
@@ -198,6 +229,10 @@ def aided_step(
     v = s.vx + h * acc
     v_kin = s.v_kin + h * acc
     gam, off = s.gam, s.off
+    # the kinematics alone, (speed, sum): the same prediction without the split
+    kin_v = s.kin_v + h * (acc + gam + off - s.kin_sum)
+    k_vv = s.k_vv - 2.0 * h * s.k_vs + h * h * s.k_ss + math.pow(a.accel_noise * c * h, 2.0)
+    k_vs = s.k_vs - h * s.k_ss
     psg, psb = s.p_vg + s.p_vb, s.p_gb + s.p_bb  # (vx's and off's covariances with gam + off)
     pvv = (s.p_vv - 2.0 * h * psg + h * h * (s.p_gg + s.p_gb + psb)
            + math.pow(a.accel_noise * c * h, 2.0))
@@ -209,6 +244,8 @@ def aided_step(
     pgg = s.p_gg + a.grade_rate * a.grade_rate * h * ramp
     pgb = s.p_gb
     pbb = s.p_bb + a.offset_rate * a.offset_rate * h
+    k_ss = s.k_ss + (a.grade_rate * a.grade_rate * ramp + a.offset_rate * a.offset_rate) * h
+    kin_sum = s.kin_sum
     t_ref = s.t_ref
     share_ref, ax_ref, doubt = s.share_ref, s.ax_ref, s.doubt
     y = math.nan  # a speed measurement, and its variance
@@ -227,13 +264,20 @@ def aided_step(
         # H = (1, 0, 0): the speed, and through the kinematics the sum gam + off, split
         # between the two by their covariances (the grade walks faster)
         sv = pvv + var
-        kv, kg, kb = pvv / sv, pvg / sv, pvb / sv
+        k1, kg, kb = pvv / sv, pvg / sv, pvb / sv
         innov = y - v
-        v += kv * innov
+        v += k1 * innov
         gam += kg * innov
         off += kb * innov
         pgg, pgb, pbb = pgg - kg * pvg, pgb - kg * pvb, pbb - kb * pvb
-        pvv, pvg, pvb = (1.0 - kv) * pvv, (1.0 - kv) * pvg, (1.0 - kv) * pvb
+        pvv, pvg, pvb = (1.0 - k1) * pvv, (1.0 - k1) * pvg, (1.0 - k1) * pvb
+        sv = k_vv + var
+        k1, kg = k_vv / sv, k_vs / sv
+        innov = y - kin_v
+        kin_v += k1 * innov
+        kin_sum += kg * innov
+        k_ss -= kg * k_vs
+        k_vv, k_vs = (1.0 - k1) * k_vv, (1.0 - k1) * k_vs
         t_ref = t
         v_kin = v
         doubt = False
@@ -293,8 +337,33 @@ def aided_step(
             elif w > share:
                 share += h / (WITNESS_HOLD + h) * (w - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
+    kin_sum0 = s.kin_sum0
+    if kin_sum0 != kin_sum0 and age >= 2.0 * a.grade_settle:
+        kin_sum0 = kin_sum
+    confirm = _confirm(a, s.confirm, h, t_ref == t, gam, kin_sum - kin_sum0)
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, off, pvb, pgb, pbb, s.t0,
-                    share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp)
+                    share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp,
+                    confirm, t - t_ref, kin_v, kin_sum, k_vv, k_vs, k_ss, kin_sum0)
+
+
+def _confirm(a: AidParams, confirm: float, h: float, ref: bool, gam: float, moved: float
+             ) -> float:
+    """The grade's confirmation [s] after a step of ``h`` [s] (project; :func:`grade_force`).
+
+    Observability condition: with a speed reference (``ref``), the filter's grade ``gam`` and
+    the kinematics' own change of the sum since the start ``moved`` (NaN: not yet) [m/s^2]
+    both beyond :data:`CONFIRM_LEVEL` ``grade_band``, with the same sign: the count rises. On
+    a flat road the sum leaves that level only in the pitch transients, for at most 0.6 s, so
+    past :data:`CONFIRM_TIME` it is a grade. On a reference sample that does not confirm it
+    the count falls, so the band comes back; without a reference (braking) it holds, as the
+    grade does."""
+    if not ref:
+        return confirm
+    lev = CONFIRM_LEVEL * a.grade_band
+    yes = (gam > lev and moved > lev) or (gam < -lev and moved < -lev)
+    confirm += h if yes else -h
+    top = CONFIRM_TIME + RELEASE_TIME
+    return 0.0 if confirm < 0.0 else top if confirm > top else confirm
 
 
 def _lock(
@@ -417,12 +486,24 @@ def _witness(
 
 
 def grade_force(a: AidParams, s: AidState) -> float:
-    """The grade term [m/s^2] the chassis row takes: the filter's ``gam`` less ``grade_band``
-    towards 0 (on a flat road the sum still wanders by some 0.05 m/s^2: pitch transients, the
-    law's error), plus what the offset ``off`` has beyond its bound ``offset_sigma`` (the
-    sensor's spec: a sum beyond it is a grade, from the start's road taken flat)."""
+    """The grade term [m/s^2] the chassis row takes: the filter's ``gam`` less a band towards
+    0, plus what the offset ``off`` has beyond its bound ``offset_sigma`` (the sensor's spec: a
+    sum beyond it is a grade, from the start's road taken flat).
+
+    The band is ``grade_band`` (on a flat road the sum still wanders by some 0.05 m/s^2: pitch
+    transients, the law's error), released once the grade is confirmed (:func:`_confirm`: a
+    sustained grade is not the wander). A confirmed grade held without a speed reference
+    (braking) is taken less its own random walk since the last one, ``grade_rate
+    sqrt(held)``: only beyond what it may have changed by since it was last seen (a road's
+    grade ends somewhere; the road taken flat where unseen, as at the start). An unconfirmed
+    one keeps the band."""
     gam = s.gam
-    return gam - _bounded(gam, a.grade_band) + s.off - _bounded(s.off, a.offset_sigma)
+    band = a.grade_band
+    if s.confirm > CONFIRM_TIME:
+        band *= 1.0 - (s.confirm - CONFIRM_TIME) / RELEASE_TIME
+    if s.held > 0.0 and s.confirm > CONFIRM_TIME:
+        band += a.grade_rate * math.sqrt(s.held)
+    return gam - _bounded(gam, band) + s.off - _bounded(s.off, a.offset_sigma)
 
 
 def _bounded(x: float, band: float) -> float:
@@ -553,6 +634,8 @@ def check_step(
         shadow = AidState(
             vx, gam0, new.p_vv, new.p_vg, new.p_gg, t, vx, 0.0, math.inf, off0,
             new.p_vb, new.p_gb, new.p_bb, new.t0, new.share_ref, new.ax_ref, True,
+            kin_v=vx, kin_sum=new.kin_sum, k_vv=new.k_vv, k_vs=new.k_vs, k_ss=new.k_ss,
+            kin_sum0=new.kin_sum0,
         )
         return AxCheck(True, math.inf, math.inf, shadow, gam0, off0, t_ref0, sum_lp)
     if not c.fault:
