@@ -790,9 +790,13 @@ class StatusValues:
         return int(value) % 65536
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Published:
-    """The physical values one tick publishes (after clamping), with their validity."""
+    """The physical values one tick publishes (after clamping), with their validity.
+
+    Frozen; its ``__init__`` (the dataclass's own signature, fields and defaults:
+    ``tests/daemon/test_dbc.py``) writes the fields into the instance's dict: cheaper, at every
+    tick, than the frozen dataclass's generated one (an ``object.__setattr__`` per field)."""
 
     t: float
     valid: bool
@@ -809,6 +813,20 @@ class Published:
     mismatch: bool = False
     aided: bool = False
     radius: tuple[float, float] = (1.0, 1.0)  #: adapted free-radius scales (front, rear) [-]
+
+    def __init__(self, t: float, valid: bool, degraded: bool, reset: bool, speed: float,
+                 torque: tuple[float, float, float, float],
+                 force: tuple[float, float, float, float],
+                 sigma: tuple[float, float] = (math.nan, math.nan),
+                 scale: tuple[float, float] = (1.0, 1.0), grade: float = 0.0,
+                 mismatch: bool = False, aided: bool = False,
+                 radius: tuple[float, float] = (1.0, 1.0)) -> None:
+        d = self.__dict__
+        d["t"], d["valid"], d["degraded"], d["reset"], d["speed"] = \
+            t, valid, degraded, reset, speed
+        d["torque"], d["force"], d["sigma"], d["scale"], d["grade"] = \
+            torque, force, sigma, scale, grade
+        d["mismatch"], d["aided"], d["radius"] = mismatch, aided, radius
 
 
 def _age_ms(age: float) -> int:

@@ -8,6 +8,14 @@ positional alike), its alive counter and Profile 2 CRC written by its :class:`Se
 estimate tick's clamping and seven payloads in :class:`EstimateEncoder`. A payload leaves as
 ``(arbitration ID, extended, data)``: the caller makes a frame object of it where it needs one
 (the live loop's send), replay's candump writer writes it as it is.
+
+The common case is typed arithmetic, never boxed: a packer whose fields are all little-endian
+integer fields of at most 32 bits (every output field of the project's DBC) packs a float value
+with float arithmetic and :func:`round_half_even` (Python's ``round``, bit for bit) into two
+32-bit words, and :meth:`Sender.seal` writes the counter and a table-driven CRC8H2F into them
+before the one payload object is made. Any other field (Motorola, IEEE float, wider) takes the
+big-integer path with the field's own expression; :meth:`Sender.protect` (the E2E library) is
+the reference ``tests/daemon/test_encoding_native.py`` holds :meth:`Sender.seal` to.
 """
 
 from __future__ import annotations
@@ -30,6 +38,35 @@ Payload = tuple[int, bool, bytearray]
 Limits = tuple[float, float]
 
 
+def round_half_even(x: float) -> int:
+    """``round(x)`` of a finite float (to the nearest integer, ties to even) in typed float
+    arithmetic: the same integer as Python's ``round`` for every finite ``x``
+    (``tests/daemon/test_encoding_native.py``); non-finite ``x`` raises, as ``round`` does."""
+    fl = x // 1.0  # floor(x), exact: a float's fraction is a float
+    diff = x - fl  # exact too
+    r = int(fl)
+    if diff > 0.5 or (diff == 0.5 and r % 2 != 0):
+        r += 1
+    return r
+
+
+def _crc8h2f_table() -> bytes:
+    """The CRC8H2F (polynomial 0x2F, MSB first) of each byte value, for a table-driven CRC."""
+    out = []
+    for b in range(256):
+        crc = b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x2F) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+        out.append(crc)
+    return bytes(out)
+
+
+#: CRC8H2F of each byte value (AUTOSAR's ``Crc_CalculateCRC8H2F``, table-driven)
+CRC8H2F_TABLE = _crc8h2f_table()
+#: the widest field the typed path packs [bits]: its raw value stays a short (unboxed) int
+_NATIVE_BITS = 32
+
+
 class _Slot:
     """One signal of a :class:`Packer`: where its raw bits go and how its value scales."""
 
@@ -43,6 +80,39 @@ class _Slot:
         self.offset: Any = offset
         #: ``codec._Field.to_raw`` for the kinds computed there (integer scale, float signal)
         self.to_raw: Callable[[Any], int] | None = to_raw
+        #: the scale and offset as the float arithmetic of a float value uses them (Python
+        #: converts an int operand of float arithmetic to float the same way)
+        self.scale_f: float = float(scale)
+        self.offset_f: float = float(offset)
+        #: a little-endian integer field of at most _NATIVE_BITS: packed by the typed path
+        self.native: bool = (not self.big and kind in (IDENTITY, LINEAR, LINEAR_INT)
+                             and 0 < self.mask < (1 << _NATIVE_BITS)
+                             and self.scale_f != 0.0)
+        #: a native slot's raw bits: those below bit 32 (masked so), shifted into the low word;
+        #: the rest (``spill``) into the high word
+        self.lo_mask: int = (1 << (32 - self.shift)) - 1 if self.shift < 32 else 0
+        self.spill: bool = self.shift < 32 < self.shift + self.mask.bit_length()
+
+    def raw(self, v: Any) -> int:
+        """The raw value of physical ``v`` (unmasked), as ``codec._Field.to_raw`` computes it:
+        a float by typed arithmetic (the same operations on the same doubles), an int of an
+        identity field as it is, anything else by the field's own expression."""
+        kind = self.kind
+        if isinstance(v, float) and self.native:
+            # LINEAR_INT's divmod(d, scale) with remainder 0 has the quotient d / scale: one
+            # expression for the three kinds (``(value - offset) / scale`` in doubles)
+            if kind == IDENTITY:
+                return round_half_even(v)
+            return round_half_even((v - self.offset_f) / self.scale_f)
+        if kind == IDENTITY and isinstance(v, int):
+            return int(v)
+        if kind == LINEAR:
+            return round((v - self.offset) / self.scale)
+        if kind == IDENTITY:
+            return round(v)
+        to_raw = self.to_raw
+        assert to_raw is not None
+        return to_raw(v)
 
 
 class Packer:
@@ -59,25 +129,23 @@ class Packer:
         self.slots = [_Slot(p) for p in plan]
         self.length = length
         self.big = any(s.big for s in self.slots)
+        #: every slot native, at most 8 bytes: packed as two 32-bit words of typed ints
+        self.native = length <= 8 and all(s.native for s in self.slots)
+        self.lo = 0  #: the last :meth:`words`: bytes 0-3 of the payload, little-endian
+        self.hi = 0  #: and bytes 4-7
 
     def __call__(self, *values: Any) -> bytearray:
         return self.pack(values)
 
     def pack(self, values: Sequence[Any]) -> bytearray:
         """The payload of ``values`` (one per slot, in order)."""
+        if self.native:
+            self.words(values)
+            return bytearray(_payload(self.lo, self.hi, self.length))
         le = 0
         be = 0
         for i, s in enumerate(self.slots):
-            v = values[i]
-            kind = s.kind
-            if kind == LINEAR:
-                raw: int = round((v - s.offset) / s.scale)
-            elif kind == IDENTITY:
-                raw = round(v)
-            else:
-                to_raw = s.to_raw
-                assert to_raw is not None
-                raw = to_raw(v)
+            raw = s.raw(values[i])
             if s.big:
                 be |= (raw & s.mask) << s.shift
             else:
@@ -85,6 +153,39 @@ class Packer:
         if self.big:
             le |= int.from_bytes(be.to_bytes(self.length, "big"), "little")
         return bytearray(le.to_bytes(self.length, "little"))
+
+    def words(self, values: Sequence[Any]) -> None:
+        """A native packer's payload of ``values`` as :attr:`lo` (bytes 0-3) and :attr:`hi`
+        (bytes 4-7), little-endian: 32-bit ints, never boxed."""
+        lo = 0
+        hi = 0
+        for i, s in enumerate(self.slots):
+            raw = s.raw(values[i]) & s.mask
+            shift = s.shift
+            if shift >= 32:
+                hi |= raw << (shift - 32)
+            else:
+                lo |= (raw & s.lo_mask) << shift
+                if s.spill:
+                    hi |= raw >> (32 - shift)
+        self.lo = lo
+        self.hi = hi
+
+    def sealed(self, values: Sequence[Any], tx: Sender) -> Payload:
+        """The payload of ``values`` with ``tx``'s alive counter and CRC written: what
+        ``tx.protect(self.pack(values))`` gives, with no intermediate payload for a native
+        packer."""
+        if not self.native or self.length < 2:
+            return tx.protect(self.pack(values))
+        self.words(values)
+        return tx.seal(self.lo, self.hi, self.length)
+
+
+def _payload(lo: int, hi: int, length: int) -> bytes:
+    """``length`` bytes of the little-endian words ``lo`` (bytes 0-3) and ``hi`` (4-7)."""
+    if length <= 4:
+        return lo.to_bytes(length, "little")
+    return (lo | (hi << 32)).to_bytes(length, "little")
 
 
 class Sender:
@@ -96,13 +197,34 @@ class Sender:
         self.extended = extended
         self.ids = ids  #: the message's E2E DataIDList
         self.counter = 0  #: the next frame's alive counter
+        self.table = CRC8H2F_TABLE
 
     def protect(self, data: bytearray) -> Payload:
+        """Counter and CRC written into ``data`` by the E2E library (the reference of
+        :meth:`seal`)."""
         counter = self.counter
         self.counter = (counter + 1) % _COUNTER_MODULO
         data[1] = (data[1] & 0xF0) | counter
         e2e_p02_protect(data, self.ids, length=len(data), increment_counter=False)
         return (self.frame_id, self.extended, data)
+
+    def seal(self, lo: int, hi: int, length: int) -> Payload:
+        """The payload of little-endian words ``lo`` (bytes 0-3) and ``hi`` (bytes 4-7),
+        ``length`` (2-8) bytes, with the next alive counter in byte 1's low nibble and the
+        Profile 2 CRC in byte 0, computed here: the bytes :meth:`protect` gives (Profile 2:
+        CRC8H2F, start 0xFF, over bytes 1 .. length-1 then ``DataIDList[counter]``, final XOR
+        0xFF)."""
+        counter = self.counter
+        self.counter = (counter + 1) % _COUNTER_MODULO
+        lo = (lo & 0xFFFFF0FF) | (counter << 8)
+        table = self.table
+        crc = 0xFF
+        for k in range(1, length):
+            b = (lo >> (8 * k)) & 0xFF if k < 4 else (hi >> (8 * (k - 4))) & 0xFF
+            crc = table[crc ^ b]
+        crc = table[crc ^ self.ids[counter]] ^ 0xFF
+        lo = (lo & 0xFFFFFF00) | crc
+        return (self.frame_id, self.extended, bytearray(_payload(lo, hi, length)))
 
 
 def clamp(lim: Limits, value: float) -> tuple[float, bool]:
@@ -184,19 +306,19 @@ class EstimateEncoder:
         tf, tr = self.torque
         ff, fr = self.force
         out = [
-            self.torque_tx.protect(tf.pack((0, v, d, tq[0], tq[1]))),
-            self.torque_tx.protect(tr.pack((1, v, d, tq[2], tq[3]))),
-            self.force_tx.protect(ff.pack((0, v, d, fx[0], fx[1]))),
-            self.force_tx.protect(fr.pack((1, v, d, fx[2], fx[3]))),
+            tf.sealed((0, v, d, tq[0], tq[1]), self.torque_tx),
+            tr.sealed((1, v, d, tq[2], tq[3]), self.torque_tx),
+            ff.sealed((0, v, d, fx[0], fx[1]), self.force_tx),
+            fr.sealed((1, v, d, fx[2], fx[3]), self.force_tx),
         ]
         conf, conf_tx = self.confidence, self.confidence_tx
         if conf is not None and conf_tx is not None:
-            out.append(conf_tx.protect(conf.pack(
-                self.confidence_values(valid, sigma, scale, grade, mismatch, aided))))
+            out.append(conf.sealed(
+                self.confidence_values(valid, sigma, scale, grade, mismatch, aided), conf_tx))
         adapt, adapt_tx = self.adaptation, self.adaptation_tx
         if adapt is not None and adapt_tx is not None:
-            out.append(adapt_tx.protect(adapt.pack(self.adaptation_values(radius, v))))
-        out.append(self.speed_tx.protect(self.speed.pack((v, d, int(reset), speed))))
+            out.append(adapt.sealed(self.adaptation_values(radius, v), adapt_tx))
+        out.append(self.speed.sealed((v, d, int(reset), speed), self.speed_tx))
         return out
 
     def confidence_values(self, valid: bool, sigma: Sequence[float], scale: Sequence[float],

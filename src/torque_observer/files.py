@@ -27,7 +27,7 @@ import stat
 import sys
 import tempfile
 from base64 import b64decode
-from collections.abc import Callable, Collection, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, cast
@@ -763,17 +763,28 @@ class CandumpWriter(can.CanutilsLogWriter):
     def write_payload(self, t: float, can_id: int, extended: bool, data: bytearray) -> None:
         """A transmitted classical data frame at ``t`` [s] without its frame object: the line
         :meth:`on_message_received` writes for ``DataFrame(t, can_id, extended, data,
-        is_rx=False)`` (replay's estimate frames)."""
+        is_rx=False)``."""
+        self.write_payloads(t, [(can_id, extended, data)])
+
+    def write_payloads(self, t: float, payloads: Sequence[tuple[int, bool, bytearray]]) -> None:
+        """Transmitted classical data frames ``(ID, extended, data)`` all at ``t`` [s] (a
+        tick's estimate frames in replay), without frame objects: the lines
+        :meth:`write_payload` writes for each, their timestamp formatted once, in one write."""
         first = self.last_timestamp
         if first is None or t < first:
-            self.on_message_received(DataFrame(t, can_id, extended, data, is_rx=False))
+            for can_id, extended, data in payloads:
+                self.on_message_received(DataFrame(t, can_id, extended, data, is_rx=False))
             return
-        key = (can_id, extended)
-        head = self._heads.get(key)
-        if head is None:
-            cid = f"{can_id:08X}" if extended else f"{can_id:03X}"
-            head = self._heads[key] = f" {self._prefix} {cid}#"
-        self.file.write(f"({t:f}){head}{data.hex().upper()} T\n")
+        heads = self._heads
+        stamp = f"({t:f})"
+        lines = []
+        for can_id, extended, data in payloads:
+            head = heads.get((can_id, extended))
+            if head is None:
+                cid = f"{can_id:08X}" if extended else f"{can_id:03X}"
+                head = heads[(can_id, extended)] = f" {self._prefix} {cid}#"
+            lines.append(f"{stamp}{head}{data.hex().upper()} T\n")
+        self.file.write("".join(lines))
 
 
 class _StdoutWriter(CandumpWriter):

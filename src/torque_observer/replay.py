@@ -27,6 +27,7 @@ from . import runtime
 from .canconfig import WHEELS
 from .codec import Mapping, Published, StatusValues, resolve
 from .config import Config
+from .encoding import Payload
 from .errors import ReplayError
 from .files import Foreign, LogStats, read_frames, read_log
 from .runtime import BACKWARD, Core, Sample, TickGrid
@@ -65,13 +66,14 @@ def run_replay(
     on_sample: Callable[[Sample], None] | None = None,
     progress: Any = None,
     mapping: Mapping | None = None,
-    write: Callable[[float, int, bool, bytearray], None] | None = None,
+    write: Callable[[float, list[Payload]], None] | None = None,
 ) -> ReplayResult:
     """Drive a Core with ``messages`` on their own clock; ``emit`` each output frame.
 
     ``mapping``: ``resolve(cfg)`` when the caller has it already (the DBCs are loaded once).
-    ``write``: takes each output frame as (time [s], arbitration ID, extended, payload) in
-    place of ``emit`` (no frame objects: ``files.CandumpWriter.write_payload``).
+    ``write``: takes each tick's output frames as (time [s], [(arbitration ID, extended,
+    payload), ...]) in place of ``emit`` (no frame objects:
+    ``files.CandumpWriter.write_payloads``).
 
     ``on_tick`` sees each tick's published values, ``on_sample`` each wheel-speed sample the
     observer was fed (after E2E, the sample clock and de-jitter: what calibration fits to).
@@ -112,8 +114,7 @@ def run_replay(
             res.frames_out += len(frames)
         else:
             payloads = core.tick_payloads(t)
-            for can_id, extended, data in payloads:
-                write(t, can_id, extended, data)
+            write(t, payloads)
             res.frames_out += len(payloads)
         if on_tick is not None and core.last is not None:
             on_tick(core, core.last)
@@ -297,7 +298,7 @@ def replay_file(
                     on_frame(frame)
 
             #: candump text takes the frames' payloads as they are (no frame objects)
-            write = writer.write_payload if isinstance(writer, CandumpWriter) \
+            write = writer.write_payloads if isinstance(writer, CandumpWriter) \
                 and on_frame is None else None
             mapping = resolve(cfg)
             frames = log_frames(src, mapping, stats)

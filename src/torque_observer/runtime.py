@@ -39,7 +39,7 @@ from .codec import (
 )
 from .config import Config
 from .e2e import counter_of
-from .encoding import Payload
+from .encoding import EstimateEncoder, Payload
 from .errors import BusError
 from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
@@ -133,6 +133,9 @@ class Core:
         self.cfg = cfg
         self.mapping = mapping
         self.encoder = mapping.encoder
+        #: its compiled estimate encoder (a native call per tick, no interpreted frames between)
+        self.estimates: EstimateEncoder | None = None if self.encoder is None \
+            else self.encoder.estimates
         self.observer = observer if observer is not None else Observer(cfg)
         self.speeds = InputState(mapping.speeds)
         self.loads = InputState(mapping.loads)
@@ -488,9 +491,18 @@ class Core:
         est = self.estimate
         valid = (est is not None and self.bus_up and self.inputs_fresh(now)
                  and not self.input_faulted())
+        reset = False  # a reset pending is published with the first estimate after it
         if est is None:
-            zero = (0.0, 0.0, 0.0, 0.0)
-            raw: tuple[Any, ...] = (now, False, False, False, 0.0, zero, zero)
+            degraded = False
+            speed = 0.0
+            torque: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+            force = torque
+            # codec.Published's defaults
+            sigma: tuple[float, float] = (math.nan, math.nan)
+            scale: tuple[float, float] = (1.0, 1.0)
+            grade = 0.0
+            mismatch = aided = False
+            radius: tuple[float, float] = (1.0, 1.0)
         else:
             # the speed of the latest sample, carried to this tick by the model's acceleration
             speed = est.speed_at(now, 2.0 * self.period)
@@ -504,15 +516,18 @@ class Core:
                 self.stats.estimates_beyond += 1
                 self.limited.warning("beyond", now, "estimate beyond the car's physics, "
                                      "invalid: %.2f m/s, %s N m, %s N", speed, torque, force)
-            raw = (now, valid, est.degraded, self._reset_pending, speed, torque, force,
-                   est.sigma, est.scale, est.grade, est.mismatch, est.aided, est.radius)
+            degraded, reset = est.degraded, self._reset_pending
+            sigma, scale, grade = est.sigma, est.scale, est.grade
+            mismatch, aided, radius = est.mismatch, est.aided, est.radius
         self._reset_pending = False
         frames: list[Payload] = []
-        if self.encoder is not None:
-            pub = self.encoder.clamp_estimate(*raw)
-            frames = self.encoder.estimate_payloads(pub)
-        else:
-            pub = Published(*raw)
+        enc = self.estimates
+        if enc is not None:  # what OutputEncoder.clamp_estimate and estimate_payloads do
+            valid, speed, torque, force = enc.clamp(valid, speed, torque, force)
+            frames = enc.payloads(valid, degraded, reset, speed, torque, force, sigma, scale,
+                                  grade, mismatch, aided, radius)
+        pub = Published(now, valid, degraded, reset, speed, torque, force, sigma, scale, grade,
+                        mismatch, aided, radius)
         self.last = pub
         if pub.valid != self._was_valid:
             if self._was_valid is None:

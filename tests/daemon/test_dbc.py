@@ -203,3 +203,34 @@ def test_input_frames_round_trip_with_e2e(db, inputs):
     assert [d[f"WheelLoad_{w}"] for w in ("FL", "FR", "RL", "RR")] == [4000, 4002.5, 0, 20000]
 
 
+
+
+def test_published_takes_its_fields_as_the_dataclass_would():
+    """``Published`` writes its own ``__init__`` (cheaper than the frozen dataclass's): its
+    parameters are the fields in order with their defaults, and the instance stays frozen,
+    equal and hashable by its fields."""
+    import dataclasses
+    import inspect
+
+    from torque_observer.codec import Published
+
+    params = list(inspect.signature(Published.__init__).parameters.values())[1:]
+    fields = dataclasses.fields(Published)
+    assert [p.name for p in params] == [f.name for f in fields]
+    for p, f in zip(params, fields, strict=True):
+        if f.default is dataclasses.MISSING:
+            assert p.default is inspect.Parameter.empty, f.name
+        else:
+            assert repr(p.default) == repr(f.default), f.name  # repr: nan == nan
+    values = [0.5, True, False, True, 12.0, (1.0, 2.0, 3.0, 4.0), (5.0, 6.0, 7.0, 8.0),
+              (9.0, 10.0), (0.9, 1.1), 0.2, True, False, (1.01, 0.99)]
+    p = Published(*values)
+    assert [getattr(p, f.name) for f in fields] == values
+    assert p == Published(**{f.name: v for f, v in zip(fields, values, strict=True)})
+    assert hash(p) == hash(Published(*values))
+    assert dataclasses.replace(p, t=1.5).t == 1.5
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.t = 1.0  # type: ignore[misc]
+    short = Published(*values[:7])
+    assert [repr(getattr(short, f.name)) for f in fields[7:]] == [repr(f.default)
+                                                                   for f in fields[7:]]
