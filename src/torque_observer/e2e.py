@@ -4,7 +4,8 @@ Layout (Profile 2, as in the project's DBC): byte 0 is the CRC8H2F (polynomial 0
 ``1 .. length-1`` followed by ``DataIDList[counter]``; the 4-bit counter sits in the low nibble
 of byte 1 and advances by one per frame (mod 16). The CRC is computed by the C-implemented
 ``autosar-e2e`` package (``import e2e``); ``cantools.autosar.end_to_end`` computes the same
-Profile 2 CRC in pure Python (checked in the tests), about 16x slower.
+Profile 2 CRC in pure Python (checked in the tests), about 16x slower. The output frames' CRC is
+written in typed code from :data:`CRC8H2F_TABLE` (``encoding.Sender.seal``).
 
 This project's convention for the list (a message-level DBC attribute ``E2EDataID`` = ``base``):
 ``DataIDList[i] = (base + i) mod 256``. Bases are multiples of 16, so no two messages share an ID.
@@ -20,6 +21,22 @@ import enum
 from e2e import p02
 
 COUNTER_MODULO = 16
+
+
+def _crc8h2f_table() -> bytes:
+    """The CRC8H2F (polynomial 0x2F, MSB first) of each byte value, for a table-driven CRC."""
+    out = []
+    for b in range(256):
+        crc = b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x2F) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+        out.append(crc)
+    return bytes(out)
+
+
+#: CRC8H2F of each byte value (AUTOSAR's ``Crc_CalculateCRC8H2F``, table-driven): what
+#: ``encoding.Sender.seal`` writes the output frames' CRC with (held to the library's in the tests)
+CRC8H2F_TABLE = _crc8h2f_table()
 
 
 def data_id_list(base: int) -> bytes:

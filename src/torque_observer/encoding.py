@@ -26,6 +26,7 @@ from typing import Any
 
 from e2e.p02 import e2e_p02_protect
 
+from .e2e import CRC8H2F_TABLE
 from .model import G
 
 #: how a field's raw value is computed (``codec._Field.kind``: the same numbers)
@@ -50,19 +51,6 @@ def round_half_even(x: float) -> int:
     return r
 
 
-def _crc8h2f_table() -> bytes:
-    """The CRC8H2F (polynomial 0x2F, MSB first) of each byte value, for a table-driven CRC."""
-    out = []
-    for b in range(256):
-        crc = b
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x2F) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-        out.append(crc)
-    return bytes(out)
-
-
-#: CRC8H2F of each byte value (AUTOSAR's ``Crc_CalculateCRC8H2F``, table-driven)
-CRC8H2F_TABLE = _crc8h2f_table()
 #: the widest field the typed path packs [bits]: its raw value stays a short (unboxed) int
 _NATIVE_BITS = 32
 
