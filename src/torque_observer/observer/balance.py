@@ -100,9 +100,39 @@ def adapt(p: Params, s: State, h: float, scale: Floats) -> tuple[Floats, float]:
     df = -h / (b.time + h) * dev * t_total / m.r0
     k_front: float = scale[0]
     k_rear: float = scale[1]
-    k_front *= 1.0 + df / l_front
-    k_rear *= 1.0 - df / l_rear
     lo, hi = d.friction_min, d.friction_max
+    both = s.aid is not None
+    if not both:
+        # without the accelerometer one axle keeps the common level, the other takes the
+        # whole move (the share moves by (1 - beta) of the front's change): the speed follows;
+        # at its bound it cannot, and both move
+        if level_axle(p) == 1:
+            k = k_front * (1.0 + df / ((1.0 - b.front_share) * l_front))
+            both = k < lo or k > hi
+            if not both:
+                k_front = k
+        else:
+            k = k_rear * (1.0 - df / (b.front_share * l_rear))
+            both = k < lo or k > hi
+            if not both:
+                k_rear = k
+    if both:
+        k_front *= 1.0 + df / l_front
+        k_rear *= 1.0 - df / l_rear
     k_front = lo if k_front < lo else hi if k_front > hi else k_front
     k_rear = lo if k_rear < lo else hi if k_rear > hi else k_rear
     return (k_front, k_rear), dev
+
+
+def level_axle(p: Params) -> int:
+    """Without the accelerometer, the axle (0: front, 1: rear) whose friction scale the
+    balance does not move: the common level of the two is not observable in braking (module
+    docstring), so it is left where something measures it. The driven axle's while the
+    traction adaptation measures it (``friction_time``, one driven axle: its bias against the
+    free-rolling reference, docs/design.md s.7); otherwise nothing does, and the undriven
+    axle's (an ``awd`` car's rear) stays at its calibrated 1 while the other takes the ratio."""
+    d = p.drivetrain
+    if d.n_driven == 4:
+        return 1
+    driven = 0 if d.driven[0] else 1
+    return driven if d.friction_time > 0.0 else 1 - driven
