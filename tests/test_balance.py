@@ -136,3 +136,36 @@ def test_compiled_and_pure_give_the_same_estimates_with_the_balance():
         ea, eb = a.update(t, omega, load, brake), b.update(t, omega, load, brake)
         assert repr(ea) == repr(eb), k
     assert ea.scale != (1.0, 1.0)
+
+
+#: The issue's configuration without the accelerometer: the calibrated law and tuning, and the
+#: balance ``calibrate --brake-balance`` measured (docs/results.md "The brake balance without
+#: the accelerometer").
+NO_AX = ("calibrated", "tuning", "brake-balance-calibrated")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["worn-front-tires", "worn-front-drive"])
+def test_without_the_accelerometer_the_balance_reports_the_truths_scales(scenario):
+    """Without the accelerometer the common level of the two scales is not observable in
+    braking; the balance used to let it follow the speed's drift, and worn front tyres read a
+    rear of 1.50 (its bound) on sound rear tyres. The undriven rear now keeps its calibrated
+    1 and the front takes the ratio: both within 10 % of the simulator's friction."""
+    from torque_observer.sim import load_scenario
+
+    truth = load_scenario(scenario).vehicle.friction_scale
+    r, m = run(scenario, *NO_AX)
+    est = m.friction_end
+    assert est[0] == pytest.approx(truth[0], rel=0.1), (est, truth)
+    assert est[1] == pytest.approx(truth[1], rel=0.1), (est, truth)
+    assert max(pct(m)) <= 3.0, pct(m)
+
+
+@pytest.mark.slow
+def test_without_the_accelerometer_the_known_split_takes_the_drivens_law_off_the_rear():
+    """worn-front-drive without the accelerometer, the balance known: the driven law's scale
+    error the slope puts on the undriven rear is the split's, which the balance holds; the
+    rear's sigma over-stated its error 5x, now within 3x, and still <= 5 % beyond 2 sigma."""
+    r, m = run("worn-front-drive", *NO_AX)
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert 1.0 / 3.0 <= m.sigma_ratio[1] <= 3.0, m.sigma_ratio

@@ -254,11 +254,16 @@ def confidence(
     # the undriven axle rolls free (brake off for free_delay, no drive): its torque is known
     free = driven_axle >= 0 and s.t - s.loop.t_free >= d.free_delay
     out = [0.0, 0.0]
+    # without the accelerometer, while the brake balance holds (:mod:`.balance`): the
+    # kinematics hold the braking total and the balance its split, so the law's error (without
+    # them the split's) gives way to the balance's term, and of the bias (the law share's and
+    # the held one's evidence) only an unseen grade's part is left: the held bias's
+    split_known = s.aid is None and s.split != math.inf
     for axle in range(2):
         # (not the driven axle's scale on the undriven axle: worn driven tyres, this axle
         # right, and a wet road, this axle off too, move it alike; it says nothing of this
         # axle, for which the witness speaks in braking)
-        s_law = c_.law_error + grade_share + s_cap
+        s_law = s_cap if split_known else c_.law_error + grade_share + s_cap
         if doubt:
             s_law += 1.0
         var = ms[0] if axle == 0 else ms[1]
@@ -281,11 +286,14 @@ def confidence(
             # wheel-speed noise (theta h ~ 1), which the noise term counts already
             e_lag = lag * ((y - last) / h if h > 0.0 else 0.0)
             e_held = rl * held_f * (fx if fx >= 0.0 else -fx)
+            if split_known:
+                # (its law part the balance splits right: only its grade's share stays)
+                e_held *= weight
             e_split = 0.0
             if axle != driven_axle and driven_axle >= 0:
                 ra = e_lag if e_lag >= 0.0 else -e_lag
                 e_lag = ra if ra > lag * onset else lag * onset
-                if spread > 0.0:
+                if spread > 0.0 and not split_known:  # (the driven law's split: known)
                     e_split = rl * slope * drv * (fx if fx >= 0.0 else -fx) / spread
             var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit
                          + e_held * e_held + e_split * e_split)
