@@ -9,7 +9,9 @@ from these sources, taken as independent (docs/design.md s.7):
   (a calibrated law away from its fitted slips), plus the evidence that the law is off where it
   cannot be adapted: the share of the driven axle's force the loop's bias still explains
   (without the accelerometer, the part of it an unseen grade explains against the law's own
-  error at that force: :func:`_grade_weight`), with
+  error at that force: :func:`_grade_weight`; between references against the larger of the
+  law's force now and at the last reference, which the bias was seen against: at a brake
+  onset the law's force passes 0 while the bias decays), with
   the accelerometer the share of the law's forces it contradicts at the speed integrated from
   it alone (:func:`.aided._witness`: in braking, where nothing else says which axle is off;
   with the car's brake balance known and its condition holding, :mod:`.balance`, the torques'
@@ -38,6 +40,13 @@ from these sources, taken as independent (docs/design.md s.7):
   (:func:`_slope`), times the driven axle's force, spread as the held bias
   (``Rl slope |F_driven| |Fx| / sum|Fx|``): the kinematics split a driven law that over-reads
   between the axles (the undriven one taken right, the worst case for the split).
+
+Without the accelerometer, while the brake balance's condition holds (:mod:`.balance`), the
+kinematics hold the braking total and the balance its split: the law term (its own error, the
+bias share) and the driven law's slope on the undriven axle stood for the split and give way
+to the balance's term, ``R0 sum|Fx| sqrt(split^2 + sigma^2) / 2`` per wheel; the held bias
+keeps only the share an unseen grade explains (its law part is split right); the grade, the
+noise and the lag stay (docs/design.md s.7, "The brake balance without the accelerometer").
 
 An undriven axle that rolls free (brake off for ``free_delay``, no drive) has a known torque,
 ~0: its sigma is the published torques' own RMS about 0 (taken at once when it grows, let go
@@ -94,6 +103,7 @@ class ConfState:
         self, t: float, low: Floats, ms: tuple[float, float], last: Floats,
         free_ms: tuple[float, float] = (0.0, 0.0), held: float = 0.0,
         fit: Floats = (0.0, 0.0, 0.0, 0.0, 0.0), weight: float = 1.0,
+        ref_force: float = 0.0,
     ) -> None:
         self.t = t
         self.low = low  #: low-passed raw torque [N m]
@@ -113,6 +123,9 @@ class ConfState:
         #: without the accelerometer: the share [-] of the loop's bias an unseen grade
         #: explains (:func:`_grade_weight`), at the last speed reference, held until the next
         self.weight = weight
+        #: without the accelerometer: the driven axle's law force [N] at the last speed
+        #: reference, held until the next: what the bias was seen against
+        self.ref_force = ref_force
 
 
 def start(t: float, torque: Vec4, published: Vec4) -> ConfState:
@@ -158,6 +171,7 @@ def confidence(
     share = 0.0
     grade_share = 0.0  # the part of the share an unseen grade may explain
     weight = c.weight
+    ref_force = c.ref_force
     moved = 0.0
     law = 0.0  # the driven axle's law force, without the bias [N]
     drv = 0.0  # the driven axle's force now, |sum| [N]
@@ -182,6 +196,11 @@ def confidence(
             # not change with the force; the law's error does), held into the braking
             if s.t - s.loop.t_ref <= 0.0:
                 weight = _grade_weight(p, al)
+                ref_force = al
+            elif ref_force > al:
+                # between references the bias is what was seen against the reference's force;
+                # the law's force now (through 0 at a brake onset) is not what it missed
+                share = b / (ref_force if ref_force > floor else floor)
             grade_share = weight * share
     s_bal = p.balance.sigma
     if p.balance.active:
@@ -310,7 +329,7 @@ def confidence(
         free_ms[axle] = fm
         out[axle] = math.sqrt(var + c_.floor * c_.floor)
     new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]), held, fit,
-                    weight)
+                    weight, ref_force)
     return new, (out[0], out[1]), mismatch
 
 
