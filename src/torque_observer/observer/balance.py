@@ -26,8 +26,11 @@ axle's torque beyond ``beta`` of the total, ``T_F - beta T``, moves between the 
 scales at the current speed: the front axle's law force by ``dF = (h / time) (beta T - T_F) /
 R0``, the rear's by ``-dF``, ``k += k dF / L`` with ``L`` each axle's law force (the driven
 axle's without the loop's bias), so the law's total at that speed, and with it the speed, does
-not move. The common level of the two scales is not observable in braking (s.7): this keeps
-it where the speed put it. Bounded like the driven axle's scale (``friction_min``,
+not move. The common level of the two scales is not observable in braking (s.7): with the
+accelerometer this keeps it where the speed put it; without it the speed comes from the law, and
+the level would follow the speed's drift at the brake onset (worn front tyres read 0.88 and 1.50,
+the truth's 0.70 and 1.00), so one axle's scale keeps it (:func:`level_axle`) and the other
+takes the whole move, the law's total and with it the speed following. Bounded like the driven axle's scale (``friction_min``,
 ``friction_max``); it holds when the condition fails.
 """
 
@@ -127,12 +130,12 @@ def adapt(p: Params, s: State, h: float, scale: Floats) -> tuple[Floats, float]:
 def level_axle(p: Params) -> int:
     """Without the accelerometer, the axle (0: front, 1: rear) whose friction scale the
     balance does not move: the common level of the two is not observable in braking (module
-    docstring), so it is left where something measures it. The driven axle's while the
-    traction adaptation measures it (``friction_time``, one driven axle: its bias against the
-    free-rolling reference, docs/design.md s.7); otherwise nothing does, and the undriven
-    axle's (an ``awd`` car's rear) stays at its calibrated 1 while the other takes the ratio."""
+    docstring). The undriven axle's (an ``awd`` car's rear): it carries force only in braking,
+    so nothing measures its scale without the accelerometer, and it stays at its calibrated 1
+    while the driven axle takes the ratio. (Holding the driven one instead while the traction
+    adaptation measures it gave worn front tyres braking only, never in traction, a rear of
+    1.50 again: docs/design.md s.7.)"""
     d = p.drivetrain
     if d.n_driven == 4:
         return 1
-    driven = 0 if d.driven[0] else 1
-    return driven if d.friction_time > 0.0 else 1 - driven
+    return 1 if d.driven[0] else 0
