@@ -154,7 +154,7 @@ def test_without_the_accelerometer_the_balance_reports_the_truths_scales(scenari
     from torque_observer.sim import load_scenario
 
     truth = load_scenario(scenario).vehicle.friction_scale
-    r, m = run(scenario, *NO_AX)
+    _, m = run(scenario, *NO_AX)
     est = m.friction_end
     assert est[0] == pytest.approx(truth[0], rel=0.1), (est, truth)
     assert est[1] == pytest.approx(truth[1], rel=0.1), (est, truth)
@@ -166,6 +166,6 @@ def test_without_the_accelerometer_the_known_split_takes_the_drivens_law_off_the
     """worn-front-drive without the accelerometer, the balance known: the driven law's scale
     error the slope puts on the undriven rear is the split's, which the balance holds; the
     rear's sigma over-stated its error 5x, now within 3x, and still <= 5 % beyond 2 sigma."""
-    r, m = run("worn-front-drive", *NO_AX)
+    _, m = run("worn-front-drive", *NO_AX)
     assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
     assert 1.0 / 3.0 <= m.sigma_ratio[1] <= 3.0, m.sigma_ratio

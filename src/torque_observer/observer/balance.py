@@ -27,11 +27,12 @@ scales at the current speed: the front axle's law force by ``dF = (h / time) (be
 R0``, the rear's by ``-dF``, ``k += k dF / L`` with ``L`` each axle's law force (the driven
 axle's without the loop's bias), so the law's total at that speed, and with it the speed, does
 not move. The common level of the two scales is not observable in braking (s.7): with the
-accelerometer this keeps it where the speed put it; without it the speed comes from the law, and
-the level would follow the speed's drift at the brake onset (worn front tyres read 0.88 and 1.50,
-the truth's 0.70 and 1.00), so one axle's scale keeps it (:func:`level_axle`) and the other
-takes the whole move, the law's total and with it the speed following. Bounded like the driven axle's scale (``friction_min``,
-``friction_max``); it holds when the condition fails.
+accelerometer this keeps it where the speed put it; without it the speed comes from the law,
+and the level would follow the speed's drift at the brake onset (worn front tyres read 0.88
+and 1.50, the truth's 0.70 and 1.00), so the undriven axle's scale keeps it
+(:func:`level_axle`) and the driven one takes the whole move, the law's total and with it the
+speed following; at its bound both move. Bounded like the driven axle's scale
+(``friction_min``, ``friction_max``); it holds when the condition fails.
 """
 
 from __future__ import annotations
