@@ -26,9 +26,13 @@ axle's torque beyond ``beta`` of the total, ``T_F - beta T``, moves between the 
 scales at the current speed: the front axle's law force by ``dF = (h / time) (beta T - T_F) /
 R0``, the rear's by ``-dF``, ``k += k dF / L`` with ``L`` each axle's law force (the driven
 axle's without the loop's bias), so the law's total at that speed, and with it the speed, does
-not move. The common level of the two scales is not observable in braking (s.7): this keeps
-it where the speed put it. Bounded like the driven axle's scale (``friction_min``,
-``friction_max``); it holds when the condition fails.
+not move. The common level of the two scales is not observable in braking (s.7): with the
+accelerometer this keeps it where the speed put it; without it the speed comes from the law,
+and the level would follow the speed's drift at the brake onset (worn front tyres read 0.88
+and 1.50, the truth's 0.70 and 1.00), so the undriven axle's scale keeps it
+(:func:`level_axle`) and the driven one takes the whole move, the law's total and with it the
+speed following; at its bound both move. Bounded like the driven axle's scale
+(``friction_min``, ``friction_max``); it holds when the condition fails.
 """
 
 from __future__ import annotations
@@ -100,9 +104,39 @@ def adapt(p: Params, s: State, h: float, scale: Floats) -> tuple[Floats, float]:
     df = -h / (b.time + h) * dev * t_total / m.r0
     k_front: float = scale[0]
     k_rear: float = scale[1]
-    k_front *= 1.0 + df / l_front
-    k_rear *= 1.0 - df / l_rear
     lo, hi = d.friction_min, d.friction_max
+    both = s.aid is not None
+    if not both:
+        # without the accelerometer one axle keeps the common level, the other takes the
+        # whole move (the share moves by (1 - beta) of the front's change): the speed follows;
+        # at its bound it cannot, and both move
+        if level_axle(p) == 1:
+            k = k_front * (1.0 + df / ((1.0 - b.front_share) * l_front))
+            both = k < lo or k > hi
+            if not both:
+                k_front = k
+        else:
+            k = k_rear * (1.0 - df / (b.front_share * l_rear))
+            both = k < lo or k > hi
+            if not both:
+                k_rear = k
+    if both:
+        k_front *= 1.0 + df / l_front
+        k_rear *= 1.0 - df / l_rear
     k_front = lo if k_front < lo else hi if k_front > hi else k_front
     k_rear = lo if k_rear < lo else hi if k_rear > hi else k_rear
     return (k_front, k_rear), dev
+
+
+def level_axle(p: Params) -> int:
+    """Without the accelerometer, the axle (0: front, 1: rear) whose friction scale the
+    balance does not move: the common level of the two is not observable in braking (module
+    docstring). The undriven axle's (an ``awd`` car's rear): it carries force only in braking,
+    so nothing measures its scale without the accelerometer, and it stays at its calibrated 1
+    while the driven axle takes the ratio. (Holding the driven one instead while the traction
+    adaptation measures it gave worn front tyres braking only, never in traction, a rear of
+    1.50 again: docs/design.md s.7.)"""
+    d = p.drivetrain
+    if d.n_driven == 4:
+        return 1
+    return 1 if d.driven[0] else 0
