@@ -26,6 +26,7 @@ observer:
   smoothing: 0.05           # s, output smoother time constant (0 = off, as the seed; docs/results.md)
   smoothing_band: 20.0      # N m, the smoothed torque stays within this of the observer's own
   brake_balance: null       # optional: the car's brake balance, e.g. {front_share: 0.70, sigma: 0.02, max_decel: 4.0, time: 0.2}: the front axle's share of the brake torque at equal line pressure (2 x front gain / (2 x front + 2 x rear), N m/bar per wheel), its 1 sigma, the deceleration [m/s^2] up to which it holds (EBD above), the axles' friction scales' time constant [s] (docs/design.md s.7)
+  static_load: null         # optional: the car's level-road load share, e.g. {front_share: 0.60, sigma: 0.002, transfer: 0.21, transfer_sigma: 0.02}: the front axle's share of the four load sensors standing or cruising on a level road (as the car is loaded for the drive), its 1 sigma, the load transfer ratio CG height / wheelbase and its 1 sigma; with the accelerometer the loads then measure its offset, so a grade present from the start is told from it (docs/design.md s.7, "The loads' offset")
 
 plausibility:               # every wheel-speed and load sample is checked before the observer sees it (docs/daemon.md)
   enabled: true             # false: no physical checks (SNA raw values and classic/FD mismatches are still dropped)

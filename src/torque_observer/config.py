@@ -119,6 +119,20 @@ class BrakeBalance:
 
 
 @dataclass(frozen=True)
+class StaticLoad:
+    """``observer.static_load``: the front axle's share of the measured wheel loads on a level
+    road, at rest or cruising, and the load transfer ratio (CG height over wheelbase): with
+    them the loads measure the accelerometer's offset, so a grade present from the start is
+    told from it (docs/design.md s.7, "The loads' offset"). ``null`` (the default): not known,
+    the road is taken flat at the start."""
+
+    front_share: float  #: [-] (FL + FR) / (FL + FR + RL + RR) of the load sensors, level
+    sigma: float = 0.002  #: [-] its 1-sigma uncertainty (load sensors' zero, payload)
+    transfer: float = 0.2  #: [-] CG height over wheelbase
+    transfer_sigma: float = 0.02  #: [-] its 1-sigma uncertainty
+
+
+@dataclass(frozen=True)
 class ObserverConfig:
     """Tuning of the unknown-input observer."""
 
@@ -156,6 +170,9 @@ class ObserverConfig:
     wheel_speed_timing: WheelSpeedTiming = WheelSpeedTiming()
     #: the car's brake balance (docs/design.md s.7); None: not known
     brake_balance: BrakeBalance | None = None
+    #: the car's level-road load share and load transfer ratio (docs/design.md s.7); None: not
+    #: known
+    static_load: StaticLoad | None = None
 
 
 @dataclass(frozen=True)
@@ -265,6 +282,11 @@ class Config:
                 accel_noise=o.accel_noise,
                 grade_rate=o.grade_rate,
                 lock_time=o.lock_time,
+                **({} if o.static_load is None else dict(
+                    static_share=o.static_load.front_share,
+                    static_share_sigma=o.static_load.sigma,
+                    transfer=o.static_load.transfer,
+                    transfer_sigma=o.static_load.transfer_sigma)),
             ),
             smoother=SmootherParams(time_constant=o.smoothing, band=o.smoothing_band),
             wheel_timing=WheelTiming(latency=o.wheel_speed_timing.latency,
@@ -400,9 +422,25 @@ def _read_brake_balance(r: Reader) -> BrakeBalance:
     return out
 
 
+def _read_static_load(r: Reader) -> StaticLoad:
+    """``observer.static_load`` (a mapping; ``null``: off): ``front_share`` within 0.2-0.8,
+    ``sigma`` 0-0.05, ``transfer`` 0.05-0.5 (CG height over wheelbase), ``transfer_sigma``
+    0-0.2."""
+    d = StaticLoad(front_share=math.nan)
+    out = StaticLoad(
+        front_share=r.number("front_share", ge=0.2, le=0.8),
+        sigma=r.number("sigma", d.sigma, ge=0, le=0.05),
+        transfer=r.number("transfer", d.transfer, ge=0.05, le=0.5),
+        transfer_sigma=r.number("transfer_sigma", d.transfer_sigma, ge=0, le=0.2),
+    )
+    r.finish()
+    return out
+
+
 def _read_observer(r: Reader) -> ObserverConfig:
     d = ObserverConfig()
     balance = r.sub("brake_balance")  # (a value that is no mapping is reported here)
+    static = r.sub("static_load")
     o = ObserverConfig(
         theta=r.number("theta", d.theta, ge=1.0, le=20_000),
         rate_hz=r.number("rate_hz", d.rate_hz, ge=1.0, le=10_000),
@@ -430,6 +468,8 @@ def _read_observer(r: Reader) -> ObserverConfig:
         wheel_speed_timing=_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
         brake_balance=(_read_brake_balance(balance)
                        if isinstance(r.data.get("brake_balance"), Mapping) else None),
+        static_load=(_read_static_load(static)
+                     if isinstance(r.data.get("static_load"), Mapping) else None),
     )
     top = min(o.theta / 5.0, 0.2 * o.rate_hz)
     if o.speed_feedback > top:

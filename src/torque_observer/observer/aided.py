@@ -40,6 +40,16 @@ transients (:func:`_confirm`) is taken whole, and, held through a braking, less 
 since the last reference. A grade from the start within the bound, and an offset that drifts
 during the drive, are not told apart: only a calibrated offset (small ``offset_sigma``) gives
 those.
+
+With the car's level-road load share (``static_share``, ``transfer``: config
+``observer.static_load``) the wheel loads split them from the start (:func:`_load_offset`):
+the front axle's share moves with the tyres' total force, which is the specific force the
+accelerometer reads, but without its offset; grade and ``dvx/dt`` do not enter. The road is
+then not taken flat (the grade has its prior from the start), the loads measure ``off`` on
+free-rolling references with little tyre force, and the chassis row and the force balance
+take the loads' offset once it is known (``loaded``). Observability condition, and what
+breaks it: that share and ratio as the car is loaded; each 0.001 of the share is
+``g 0.001 / transfer`` (~0.05 m/s^2) of offset (docs/design.md s.7, "The loads' offset").
 The estimate's speed is the filter's.
 """
 
@@ -79,6 +89,30 @@ TRANSFER_MAX: Final = 0.3
 TRANSFER_MARGIN: Final = 1.0
 #: Time constant [s] of the front load share and ``ax`` kept at the speed references.
 REF_TIME: Final = 0.3
+#: The loads measure the offset (:func:`_load_offset`) on free-rolling reference samples
+#: (not standstill: the body rocks after the stop) once the references have lasted this long [s] without a break (the share's low-pass over
+#: :data:`REF_TIME` filled) ...
+LOAD_TIME: Final = 0.3
+#: ... while ``ax`` is within this of its low-pass at the references [m/s^2] (no pitch
+#: transient: a gear shift, a tip-in) ...
+LOAD_STEADY: Final = 0.3
+#: ... and the tyres' total force the loads read is within this of zero [m/s^2] (cruising,
+#: coasting, standing): the load transfer ratio's error grows with the force (on the
+#: simulated car the quasi-static ``h / L`` misses the loads by 6 % in traction at 1.3 m/s^2,
+#: 4 % in braking), so the share is read where it was measured, near the level road's rest.
+LOAD_FORCE: Final = 0.3
+#: Each sample's measurement has its variance times this window [s] over the step: a window
+#: of references carries one measurement's information, not one per sample (the level
+#: share's error is a bias, not noise; the offset's walk keeps it from being averaged away).
+LOAD_WINDOW: Final = 0.5
+#: The loads' offset is taken (the chassis row's grade and the force balance's offset are
+#: the loads' from then on) once its variance is within this many times one measurement's:
+#: before, the start's split is still the priors' (:func:`grade_force`).
+LOAD_KNOWN: Final = 2.25
+#: The front share's noise and pitch residual at the references [-], besides the level
+#: share's own sigma: the 20 N load noise low-passed over REF_TIME (~0.0002) and the pitch
+#: mode's overshoot in free rolling (~0.0003 on the simulated car's start).
+LOAD_NOISE: Final = 0.0005
 #: Time constant [s] over which the loads' check compares the front load share with ``ax``:
 #: the body's pitch mode (~1.2 Hz on the simulated car) carries the load transfer with its own
 #: overshoot and rebound, which the accelerometer does not read (:func:`_contradicted`).
@@ -130,6 +164,7 @@ class AidState:
         share_lp: float = math.nan, ax_lp: float = 0.0, confirm: float = 0.0,
         held: float = 0.0, kin_v: float = 0.0, kin_sum: float = 0.0, k_vv: float = 0.0,
         k_vs: float = 0.0, k_ss: float = 0.0, kin_sum0: float = math.nan,
+        t_run: float = math.nan, loaded: bool = False, off_l: float = 0.0,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive: the chassis row takes it
@@ -186,14 +221,27 @@ class AidState:
         self.k_vs = k_vs
         self.k_ss = k_ss
         self.kin_sum0 = kin_sum0
+        #: since when every sample has had a speed reference [s] (NaN: not now)
+        self.t_run = t_run
+        #: the loads have measured the offset (:func:`_load_offset`; only with a level share)
+        self.loaded = loaded
+        #: the sensor's offset beyond the configured one as the loads last measured it [m/s^2]
+        #: (0: not yet): what the force balance reads the accelerometer with, a constant
+        #: between the loads' measurements, as a calibrated offset is
+        self.off_l = off_l
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
     """The filter at the first sample: the speed from the wheels; the road taken flat, the sum
     of grade and offset unknown (``grade_prior``) and taken as offset, so that the start's sum
-    is offset within its bound ``offset_sigma`` and grade beyond (:func:`aided_step`)."""
-    return AidState(vx, 0.0, a.speed_prior * a.speed_prior, 0.0, 0.0, t, vx, 0.0, math.inf,
-                    0.0, 0.0, 0.0, a.grade_prior * a.grade_prior, t,
+    is offset within its bound ``offset_sigma`` and grade beyond (:func:`aided_step`). With the
+    car's level load share (``a.loads``) the road is not taken flat: the grade has its prior
+    ``grade_prior`` from the start, the offset its bound, and the loads split the sum
+    (:func:`_load_offset`)."""
+    p_gg = a.grade_prior * a.grade_prior if a.loads else 0.0
+    p_bb = a.offset_sigma * a.offset_sigma if a.loads else a.grade_prior * a.grade_prior
+    return AidState(vx, 0.0, a.speed_prior * a.speed_prior, 0.0, p_gg, t, vx, 0.0, math.inf,
+                    0.0, 0.0, 0.0, p_bb, t,
                     kin_v=vx, k_vv=a.speed_prior * a.speed_prior,
                     k_ss=a.grade_prior * a.grade_prior)
 
@@ -240,7 +288,7 @@ def aided_step(
     pvb = s.p_vb - h * psb
     # the grade walks from the start's flat road once the start's sum has settled as offset
     age = t - s.t0
-    ramp = age / a.grade_settle if age < a.grade_settle else 1.0
+    ramp = age / a.grade_settle if age < a.grade_settle and not a.loads else 1.0
     pgg = s.p_gg + a.grade_rate * a.grade_rate * h * ramp
     pgb = s.p_gb
     pbb = s.p_bb + a.offset_rate * a.offset_rate * h
@@ -253,6 +301,9 @@ def aided_step(
     innov_ref = math.nan
     innov_sd = 0.0
     fs = _front_share(fz)
+    t_run = math.nan
+    loaded = s.loaded
+    off_l = s.off_l
     if vref == vref:
         sig = a.reference_noise + a.reference_share * (vref if vref >= 0.0 else -vref)
         innov_ref, innov_sd = vref - v, math.sqrt(pvv + sig * sig)
@@ -283,6 +334,26 @@ def aided_step(
         doubt = False
         if fs == fs:
             share_ref, ax_ref = _follow_loads(share_ref, ax_ref, fs, ax, h, REF_TIME)
+        t_run = s.t_run if s.held == 0.0 and s.t_run == s.t_run else t
+        if (a.loads and vref == vref and t - t_run >= LOAD_TIME and share_ref == share_ref
+                and (ax - ax_ref if ax >= ax_ref else ax_ref - ax) * c < LOAD_STEADY):
+            yl, r1, ul = _load_offset(m, a, c, share_ref, ax_ref, v)
+            if (ul if ul >= 0.0 else -ul) < LOAD_FORCE and h > 0.0:
+                rl = r1 * LOAD_WINDOW / h
+                # H = (0, 0, 1): the offset; the speed and the grade through their covariances
+                # (the references hold the sum, so what the offset takes the grade gives)
+                sv = pbb + rl
+                k1, kg, kb = pvb / sv, pgb / sv, pbb / sv
+                innov = yl - off
+                v += k1 * innov
+                gam += kg * innov
+                off += kb * innov
+                pvv, pvg, pgg = pvv - k1 * pvb, pvg - k1 * pgb, pgg - kg * pgb
+                pvb, pgb, pbb = pvb - k1 * pbb, pgb - kg * pbb, pbb - kb * pbb
+                if pbb < LOAD_KNOWN * r1:
+                    loaded = True
+                if loaded:
+                    off_l = off / c
     av = v if v >= 0.0 else -v
     share = s.law_share
     cap = s.cap
@@ -301,10 +372,14 @@ def aided_step(
             cap = math.inf
         elif av > a.min_speed:
             cap = _lock(m, a, cap, h, ax, c, _bounded(off, a.offset_sigma), v, wr, fz, scale)
+    # the offset the loads measured (:func:`_load_offset`; 0 without them: the filter's offset
+    # may then be grade, the start's sum), held between their measurements: a moving one
+    # would put the offset into the balance's residual, which it does not model
+    sens = a.offset + off_l
     if av > a.min_speed:
         total, dtotal, spread, top = _law(m, v, wr, fz, scale, cap)
         if top < a.max_slip:
-            r = m.mass * (ax - a.offset) * c + m.drag_k * v * av - total
+            r = m.mass * (ax - sens) * c + m.drag_k * v * av - total
             hv = 2.0 * m.drag_k * av - dtotal  # d r / d vx (the grade does not enter)
             noise = m.mass * a.accel_noise
             rv = noise * noise + math.pow(a.law_error * spread + a.force_noise, 2.0)
@@ -330,8 +405,8 @@ def aided_step(
             # the evidence rises with the witness and holds until the next reference: the
             # tyre that missed the total at the brake's onset, while the integrated speed was
             # still good, is no better later in the stop, when the speed's drift hides it
-            w = _witness(m, a, ax, c, v_kin, wr, fz, scale, t - t_ref, pgg + 2.0 * pgb + pbb,
-                         cap)
+            w = _witness(m, a, ax - sens + a.offset, c, v_kin, wr, fz, scale, t - t_ref,
+                         pgg + 2.0 * pgb + pbb, cap)
             if t_ref == t:
                 share += h / (WITNESS_TIME + h) * (w - share)
             elif w > share:
@@ -343,7 +418,32 @@ def aided_step(
     confirm = _confirm(a, s.confirm, h, t_ref == t, gam, kin_sum - kin_sum0)
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, off, pvb, pgb, pbb, s.t0,
                     share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp,
-                    confirm, t - t_ref, kin_v, kin_sum, k_vv, k_vs, k_ss, kin_sum0)
+                    confirm, t - t_ref, kin_v, kin_sum, k_vv, k_vs, k_ss, kin_sum0, t_run,
+                    loaded, off_l)
+
+
+def _load_offset(
+    m: VehicleParams, a: AidParams, c: float, share: float, ax_: float, v: float
+) -> tuple[float, float, float]:
+    """The accelerometer's offset ``off`` [m/s^2] the loads measure, its variance [m^2/s^4]
+    and the tyres' total force over the mass they read [m/s^2] (project; docs/design.md s.7,
+    "The loads' offset").
+
+    The tyres' forces act at the ground, the CG ``transfer`` x the wheelbase above it, so the
+    front axle's share of the loads moves from the level road's ``static_share`` by
+    ``-transfer sum Fx / (M g)`` (quasi-static; a grade acts the same way through the force
+    that holds the car on it). With the share ``share`` and the reading ``ax_`` low-passed
+    together at the speed references, ``sum Fx / M = g (static_share - share) / transfer``,
+    the specific force ``f = sum Fx / M - F_aero(v) / M``, and ``off = (ax_ - offset) c - f``:
+    neither the grade nor ``dvx/dt`` enters, and no offset: the loads read the tyres' force,
+    not the sensor. Its error: the level share's sigma and :data:`LOAD_NOISE` over
+    ``transfer``, and the ratio's sigma times the force."""
+    u = G * (a.static_share - share) / a.transfer
+    y = (ax_ - a.offset) * c - u + m.drag_k * v * (v if v >= 0.0 else -v) / m.mass
+    gt = G / a.transfer
+    du = u * a.transfer_sigma / a.transfer
+    r = gt * gt * (a.static_share_sigma * a.static_share_sigma + LOAD_NOISE * LOAD_NOISE)
+    return y, r + du * du, u
 
 
 def _confirm(a: AidParams, confirm: float, h: float, ref: bool, gam: float, moved: float
@@ -492,18 +592,39 @@ def grade_force(a: AidParams, s: AidState) -> float:
 
     The band is ``grade_band`` (on a flat road the sum still wanders by some 0.05 m/s^2: pitch
     transients, the law's error), released once the grade is confirmed (:func:`_confirm`: a
-    sustained grade is not the wander). A confirmed grade held without a speed reference
+    sustained grade is not the wander); none for the loads' grade (:func:`_load_grade`) while
+    the kinematics have not confirmed a change. A confirmed grade held without a speed reference
     (braking) is taken less its own random walk since the last one, ``grade_rate
     sqrt(held)``: only beyond what it may have changed by since it was last seen (a road's
     grade ends somewhere; the road taken flat where unseen, as at the start). An unconfirmed
-    one keeps the band."""
+    one keeps the band.
+
+    With the car's level load share (``a.loads``) the start's split is the priors' until the
+    loads have measured the offset (:func:`_load_offset`): until then the chassis row takes the
+    sum beyond the offset's bound, as it would from a flat start."""
     gam = s.gam
+    if a.loads and not s.loaded:
+        total = gam + s.off
+        return total - _bounded(total, a.offset_sigma)
     band = a.grade_band
     if s.confirm > CONFIRM_TIME:
         band *= 1.0 - (s.confirm - CONFIRM_TIME) / RELEASE_TIME
-    if s.held > 0.0 and s.confirm > CONFIRM_TIME:
-        band += a.grade_rate * math.sqrt(s.held)
+        if s.held > 0.0:
+            band += a.grade_rate * math.sqrt(s.held)
+    elif _load_grade(a, s):
+        band = 0.0
     return gam - _bounded(gam, band) + s.off - _bounded(s.off, a.offset_sigma)
+
+
+def _load_grade(a: AidParams, s: AidState) -> bool:
+    """The grade is the loads' (:func:`_load_offset`): measured beyond twice ``grade_band`` and
+    its own 2 sigma with the offset split off by the loads. It needs no change since the start
+    to be told from the flat road's wander, and was not seen to change: the chassis row takes
+    it whole, held through a braking as a grade from a calibrated offset is."""
+    if not s.loaded:
+        return False
+    lev = CONFIRM_LEVEL * a.grade_band + 2.0 * math.sqrt(s.p_gg)
+    return s.gam > lev or s.gam < -lev
 
 
 def _bounded(x: float, band: float) -> float:
@@ -635,7 +756,7 @@ def check_step(
             vx, gam0, new.p_vv, new.p_vg, new.p_gg, t, vx, 0.0, math.inf, off0,
             new.p_vb, new.p_gb, new.p_bb, new.t0, new.share_ref, new.ax_ref, True,
             kin_v=vx, kin_sum=new.kin_sum, k_vv=new.k_vv, k_vs=new.k_vs, k_ss=new.k_ss,
-            kin_sum0=new.kin_sum0,
+            kin_sum0=new.kin_sum0, loaded=new.loaded, off_l=new.off_l,
         )
         return AxCheck(True, math.inf, math.inf, shadow, gam0, off0, t_ref0, sum_lp)
     if not c.fault:

@@ -98,6 +98,21 @@ class AidParams:
     #: [s] time constant of the friction ceiling a wheel lock proves (:func:`.aided._lock`;
     #: 0: off)
     lock_time: float = 0.1
+    #: [-] the front axle's share of the measured loads on a level road, at rest or cruising
+    #: (NaN, the default: not known): with it the loads measure the specific force without the
+    #: accelerometer's offset, so the offset and a grade present from the start separate
+    #: (:func:`.aided._load_offset`)
+    static_share: float = math.nan
+    static_share_sigma: float = 0.002  #: [-] its 1-sigma uncertainty
+    #: [-] the load transfer ratio, CG height over wheelbase: the front share moves by this x
+    #: the tyres' total force over the weight ...
+    transfer: float = 0.2
+    transfer_sigma: float = 0.02  #: [-] ... and its 1-sigma uncertainty
+
+    @property
+    def loads(self) -> bool:
+        """Do the loads measure the offset (a level-road front share configured)?"""
+        return self.static_share == self.static_share
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,162 @@
+"""The loads' offset (observer.static_load): the wheel loads measure the tyres' total force
+without the accelerometer's offset, so a grade present from the start is told from the offset
+(docs/design.md s.7, "The loads' offset"). Against a known truth: a car held at a constant
+speed on a grade, its loads moved by the textbook load transfer; and against the simulator's
+8 % stops."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from scenario_runs import CAR, OVERLAYS, pct, run
+from torque_observer.config import load_config, parse_config, read_yaml, to_dict
+from torque_observer.errors import ConfigError
+from torque_observer.merge import merge
+from torque_observer.model import G
+from torque_observer.observer.aided import AidState, aided_step, grade_force, start
+from torque_observer.observer.params import AidParams, VehicleParams
+
+H = 0.01  # [s]
+MASS = 1500.0  # [kg]
+SHARE = 0.6  # the truth's level front share
+RATIO = 0.21  # the truth's CG height over wheelbase
+CAR_P = VehicleParams(
+    mass=MASS, inertia=(1.0,) * 4, r0=0.3, kz=2e5, rr_factor=1.0, c1=(1.2,) * 4,
+    c2=(25.0,) * 4, c3=(0.5,) * 4, v_floor=1.0, pitch_gain=0.03,
+)
+
+
+def g_sin(grade: float) -> float:
+    return G * math.sin(math.atan(grade))
+
+
+def drive(a: AidParams, grade: float, offset: float, duration: float,
+          force: float = 0.0) -> list[AidState]:
+    """Roll on a road of ``grade`` [rise over run] from the first sample, the tyres' total
+    force ``force`` x the mass [m/s^2] (0: coasting, no drag), the sensor with ``offset``
+    [m/s^2]: the speed changes at ``force - g sin(grade)`` from 1.9 m/s uphill, 0.5 downhill
+    (below the force balance's min_speed: the kinematics and the loads alone), the specific
+    force is ``force``, and the front axle's share of the loads moves by ``-RATIO force / g``
+    from the level share (the truth's load transfer)."""
+    gam = g_sin(grade)
+    front = 0.5 * MASS * (G * SHARE - RATIO * force)
+    rear = 0.5 * MASS * (G * (1.0 - SHARE) + RATIO * force)
+    fz = (front, front, rear, rear)
+    ax = (1.0 + CAR_P.pitch_gain) * force + offset
+    v0 = 1.9 if gam - force > 0.0 else 0.5
+    s = start(a, v0, 0.0)
+    out = []
+    for k in range(1, round(duration / H) + 1):
+        v = v0 + (force - gam) * k * H
+        s = aided_step(CAR_P, a, s, k * H, H, ax, ax, (v,) * 4, fz, (1.0, 1.0), v)
+        out.append(s)
+    return out
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_the_loads_tell_a_grade_from_the_start_from_the_offset(sign):
+    """8 % from the first sample, the offset of the other sign (the worst case for the bound:
+    without the loads the chassis row misses 0.4 m/s^2, tests/test_grade_offset.py). With the
+    level share the loads give the offset, the references the sum: both within 0.03 of the
+    truth after 1.8 s of rolling (the tyres' force 0.1 m/s^2 x the mass).
+    """
+    a = AidParams(static_share=SHARE, static_share_sigma=0.002, transfer=RATIO)
+    off = -0.1 * sign
+    s = drive(a, 0.08 * sign, off, 1.8, 0.1)[-1]
+    assert s.loaded
+    assert s.off * (1.0 + CAR_P.pitch_gain) == pytest.approx(off, abs=0.03)
+    assert grade_force(a, s) == pytest.approx(g_sin(0.08 * sign), abs=0.03)
+    # the same drive without the level share: the road taken flat at the start
+    plain = drive(AidParams(), 0.08 * sign, off, 1.8, 0.1)[-1]
+    assert abs(grade_force(AidParams(), plain) - g_sin(0.08 * sign)) > 0.3
+
+
+def test_a_wrong_level_share_moves_the_offset_by_g_over_the_ratio():
+    """The loads' offset is only as good as the level share: configured 0.002 above the
+    truth's (its default sigma), the loads read a forward force of g 0.002 / RATIO =
+    0.093 m/s^2 that is not there, the offset is taken that much lower and the grade that
+    much higher."""
+    a = AidParams(static_share=SHARE + 0.002, static_share_sigma=0.002, transfer=RATIO)
+    s = drive(a, 0.08, 0.1, 1.8)[-1]
+    shift = G * 0.002 / RATIO
+    assert s.off * (1.0 + CAR_P.pitch_gain) == pytest.approx(0.1 - shift, abs=0.03)
+    assert grade_force(a, s) == pytest.approx(g_sin(0.08) + shift, abs=0.03)
+
+
+def test_no_level_share_changes_nothing():
+    """Without ``static_load`` the filter is the one without the loads, to the bit."""
+    a = AidParams()
+    assert not a.loads
+    s = drive(a, 0.08, 0.1, 1.0)[-1]
+    assert not s.loaded and s.off_l == 0.0
+
+
+def _grades(scenario: str, *overlays: str):
+    """The chassis row's grade (``Estimate.grade``) over ``scenario`` and the truth's
+    ``g sin(grade)`` (a constant grade), the samples' times."""
+    from torque_observer.inject import generate
+    from torque_observer.observer import Observer
+    from torque_observer.replay import run_replay
+    from torque_observer.sim import load_scenario
+
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    sc = load_scenario(scenario)
+    samples: list = []
+    run_replay(cfg, generate(sc).messages, lambda _: None, on_sample=samples.append)
+    obs = Observer(cfg)
+    t = np.array([s.t for s in samples])
+    est = np.array([obs.update(s.t, s.omega, s.load, s.brake, s.ax).grade for s in samples])
+    prof = np.asarray(sc.vehicle.grade)
+    return t, est, g_sin(float(prof[0, 1]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
+def test_the_8_percent_stops_take_the_grade_from_the_start(scenario):
+    """The simulator's 8 % stops (offset 0.19 up, -0.18 down in these seeds): with the car's
+    level share the grade the chassis row holds through the braking is the truth's within
+    0.05 m/s^2 (0.005 up, 0.04 down); with the accelerometer alone the start's sum is offset up to its 0.3 bound and
+    the grade misses by 0.1. The torques follow (docs/results.md, "The loads' offset")."""
+    t, est, truth = _grades(scenario, "accelerometer", "static-load")
+    stop = (t > 1.2) & (t < 4.0)
+    assert stop.sum() > 100 and np.abs(est[stop] - truth).max() < 0.05
+    t, plain, _ = _grades(scenario, "accelerometer")
+    assert np.abs(plain[stop] - truth).min() > 0.08
+    _, loads = run(scenario, "accelerometer", "static-load")
+    _, alone = run(scenario, "accelerometer")
+    assert max(pct(loads)) < 0.7 * max(pct(alone)), (pct(loads), pct(alone))
+
+
+def _errors(tree) -> list[str]:
+    with pytest.raises(ConfigError) as err:
+        parse_config(tree, "test")
+    return [f"{k}: {m}" for k, m in err.value.errors]
+
+
+def test_bad_static_loads_name_their_key():
+    base = read_yaml(CAR)
+    bad = {"front_share": 0.9, "sigma": -0.1, "transfer": "high", "transfer_sigma": 1, "h": 2}
+    errors = _errors(merge(base, {"observer": {"static_load": bad}}))
+    for key in ("front_share", "sigma", "transfer", "transfer_sigma", "h"):
+        assert any(e.startswith(f"observer.static_load.{key}:") for e in errors), errors
+    errors = _errors(merge(base, {"observer": {"static_load": {"sigma": 0.01}}}))
+    assert errors == ["observer.static_load.front_share: is required"]
+    errors = _errors(merge(base, {"observer": {"static_load": 0.6}}))
+    assert errors == ["observer.static_load: must be a mapping, got float"]
+
+
+def test_the_static_load_is_off_by_default_and_printed_when_set():
+    assert load_config(CAR).observer.static_load is None
+    cfg = load_config(CAR, [OVERLAYS / "static-load.yaml"])
+    assert cfg.observer_params().aid.static_share == 0.6
+    assert cfg.observer_params().aid.transfer == 0.2115
+    tree = to_dict(cfg)
+    assert tree["observer"]["static_load"] == {
+        "front_share": 0.6, "sigma": 0.002, "transfer": 0.2115, "transfer_sigma": 0.02}
+    assert parse_config(tree, "printed").observer.static_load == cfg.observer.static_load
