@@ -121,8 +121,9 @@ def _grades(scenario: str, *overlays: str):
 def test_the_8_percent_stops_take_the_grade_from_the_start(scenario):
     """The simulator's 8 % stops (offset 0.19 up, -0.18 down in these seeds): with the car's
     level share the grade the chassis row holds through the braking is the truth's within
-    0.05 m/s^2 (0.005 up, 0.04 down); with the accelerometer alone the start's sum is offset up to its 0.3 bound and
-    the grade misses by 0.1. The torques follow (docs/results.md, "The loads' offset")."""
+    0.05 m/s^2 (0.005 up, 0.04 down); with the accelerometer alone the start's sum is offset
+    up to its 0.3 bound and the grade misses by 0.1. The torques follow (docs/results.md,
+    "The loads' offset")."""
     t, est, truth = _grades(scenario, "accelerometer", "static-load")
     stop = (t > 1.2) & (t < 4.0)
     assert stop.sum() > 100 and np.abs(est[stop] - truth).max() < 0.05

@@ -90,14 +90,14 @@ TRANSFER_MARGIN: Final = 1.0
 #: Time constant [s] of the front load share and ``ax`` kept at the speed references.
 REF_TIME: Final = 0.3
 #: The loads measure the offset (:func:`_load_offset`) on free-rolling reference samples
-#: (not standstill: the body rocks after the stop) once the references have lasted this long [s] without a break (the share's low-pass over
-#: :data:`REF_TIME` filled) ...
+#: (not standstill: the body rocks after the stop) once the references have lasted this
+#: long [s] without a break (the share's low-pass over :data:`REF_TIME` filled) ...
 LOAD_TIME: Final = 0.3
 #: ... while ``ax`` is within this of its low-pass at the references [m/s^2] (no pitch
 #: transient: a gear shift, a tip-in) ...
 LOAD_STEADY: Final = 0.3
 #: ... and the tyres' total force the loads read is within this of zero [m/s^2] (cruising,
-#: coasting, standing): the load transfer ratio's error grows with the force (on the
+#: coasting): the load transfer ratio's error grows with the force (on the
 #: simulated car the quasi-static ``h / L`` misses the loads by 6 % in traction at 1.3 m/s^2,
 #: 4 % in braking), so the share is read where it was measured, near the level road's rest.
 LOAD_FORCE: Final = 0.3
@@ -405,7 +405,7 @@ def aided_step(
             # the evidence rises with the witness and holds until the next reference: the
             # tyre that missed the total at the brake's onset, while the integrated speed was
             # still good, is no better later in the stop, when the speed's drift hides it
-            w = _witness(m, a, ax - sens + a.offset, c, v_kin, wr, fz, scale, t - t_ref,
+            w = _witness(m, a, ax - off_l, c, v_kin, wr, fz, scale, t - t_ref,
                          pgg + 2.0 * pgb + pbb, cap)
             if t_ref == t:
                 share += h / (WITNESS_TIME + h) * (w - share)
