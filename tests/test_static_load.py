@@ -161,3 +161,29 @@ def test_the_static_load_is_off_by_default_and_printed_when_set():
     assert tree["observer"]["static_load"] == {
         "front_share": 0.6, "sigma": 0.002, "transfer": 0.2115, "transfer_sigma": 0.02}
     assert parse_config(tree, "printed").observer.static_load == cfg.observer.static_load
+
+
+@pytest.mark.slow
+def test_compiled_and_pure_give_the_same_estimates_with_the_loads_offset():
+    """The loads' offset step, compiled (mypyc) and as plain Python: the same estimates to the
+    bit on the uphill stop (the loads measure the offset, the chassis row takes their grade)."""
+    from torque_observer.compiled import load_pure
+    from torque_observer.inject import generate
+    from torque_observer.observer import Observer
+    from torque_observer.replay import run_replay
+    from torque_observer.sim import load_scenario
+
+    pure = load_pure("observer.core")
+    tree = read_yaml(CAR)
+    for name in ("accelerometer", "static-load"):
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    samples: list = []
+    run_replay(cfg, generate(load_scenario("uphill-stop")).messages, lambda _: None,
+               on_sample=samples.append)
+    a, b = Observer(cfg), pure.Observer(cfg)
+    for s in samples:
+        ea = a.update(s.t, s.omega, s.load, s.brake, s.ax)
+        eb = b.update(s.t, s.omega, s.load, s.brake, s.ax)
+        assert repr(tuple(ea)) == repr(tuple(eb)), s.t
+    assert a.state is not None and a.state.aid is not None and a.state.aid.loaded
