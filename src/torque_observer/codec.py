@@ -449,7 +449,7 @@ class InputSpec:
         else (a frame to refuse, floats, multiplexers) takes :meth:`_decode_checked`, which
         says why in the order of its checks."""
         fast = self.fast
-        values = None if fast is None else fast(data)
+        values = None if fast is None else fast.decode(data)
         return self._decode_checked(data) if values is None else values
 
     def _decode_checked(self, data: bytes | bytearray) -> tuple[float, ...]:

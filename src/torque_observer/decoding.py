@@ -8,6 +8,11 @@ one pass. Anything it does not accept returns None and takes ``InputSpec``'s che
 which says why in the order of its checks: so this module decides no frame's fate, it only
 reads the good ones fast, to the same values (the DBC's integer or float scale and offset are
 applied as Python applies them, so the floats are the same bits).
+
+The frame before that: :class:`CandumpPlain` reads the plainest candump ``-L`` line (the
+replay reader's common line, ``files.read_frames``) into a :class:`Frame`, the fields of
+python-can's ``can.Message`` that a replay reads, typed, so that ``runtime.Core.on_frame``
+reads them natively rather than by generic attribute look-ups.
 """
 
 from __future__ import annotations
@@ -84,6 +89,11 @@ class FastDecode:
         self.native = not big and length <= 8 and all(s.native for s in self.signals)
 
     def __call__(self, data: bytes | bytearray) -> tuple[float, ...] | None:
+        return self.decode(data)
+
+    def decode(self, data: bytes | bytearray) -> tuple[float, ...] | None:
+        """The SI values, or None (the checked path decides); what calling it does, and what
+        compiled callers call (a native call, not the generic ``__call__``)."""
         raw_bytes = bytes(data)  # indexed natively in compiled code (a bytearray: one copy)
         n = len(raw_bytes)
         if n != self.length:
@@ -139,3 +149,129 @@ class FastDecode:
                 return None
             out.append(si)
         return tuple(out)
+
+
+class Frame:
+    """A classical data frame of a candump line, as python-can's reader makes it: the same
+    fields as ``can.Message(timestamp=t, arbitration_id=can_id, is_extended_id=extended,
+    is_rx=is_rx, dlc=len(data), data=data, channel=channel)`` (``data`` is ``bytes`` here, a
+    ``bytearray`` there). Typed, so compiled code reads them natively."""
+
+    def __init__(self, timestamp: float, arbitration_id: int, is_extended_id: bool,
+                 data: bytes, is_rx: bool = True, channel: Any = None) -> None:
+        self.timestamp = timestamp
+        self.arbitration_id = arbitration_id
+        self.is_extended_id = is_extended_id
+        self.data = data
+        self.dlc = len(data)
+        self.is_rx = is_rx
+        self.channel: Any = channel
+        self.is_remote_frame = False
+        self.is_error_frame = False
+        self.is_fd = False
+        self.bitrate_switch = False
+        self.error_state_indicator = False
+
+    def __repr__(self) -> str:
+        return (f"Frame(timestamp={self.timestamp!r}, arbitration_id={self.arbitration_id:#x}, "
+                f"is_extended_id={self.is_extended_id}, data={self.data!r}, "
+                f"is_rx={self.is_rx}, channel={self.channel!r})")
+
+
+def _hex(c: int) -> int:
+    """The value of the ASCII hex digit ``c`` (a code point), -1 if it is none."""
+    if 48 <= c <= 57:
+        return c - 48
+    if 65 <= c <= 70:
+        return c - 55
+    if 97 <= c <= 102:
+        return c - 87
+    return -1
+
+
+class CandumpPlain:
+    """Reads a candump ``-L`` line of the plainest kind, ``(SECONDS.FRACTION) CHANNEL ID#DATA
+    [R|T]``: single spaces, the seconds in ASCII digits, a channel of printable ASCII, an ID of
+    3 hex digits (standard) or 8 whose first is 0 or 1 (extended, no flag bits), the data in hex
+    pairs, an optional direction letter (``RTrt``) and newline. python-can splits such a line
+    into exactly these fields and parses each without fail, so such a line is a classical data
+    frame for it too. :meth:`parse` answers a :class:`Frame` for an ID in ``keep``, its
+    timestamp alone for any other ID, None for any other line (the caller's general path)."""
+
+    def __init__(self, keep: frozenset[tuple[int, bool]]) -> None:
+        #: the kept IDs as ``2 * ID + extended``
+        self.keys: set[int] = {2 * i + int(ext) for i, ext in keep}
+        self.channels: dict[str, Any] = {}  #: the channel field -> python-can's channel
+
+    def parse(self, line: str) -> Frame | float | None:
+        n = len(line)
+        if n < 9 or ord(line[0]) != 40:  # "("
+            return None
+        i = 1
+        while i < n and 48 <= ord(line[i]) <= 57:
+            i += 1
+        if i == 1 or i >= n or ord(line[i]) != 46:  # "."
+            return None
+        i += 1
+        j = i
+        while i < n and 48 <= ord(line[i]) <= 57:
+            i += 1
+        if i == j or i + 1 >= n or ord(line[i]) != 41 or ord(line[i + 1]) != 32:  # ") "
+            return None
+        stamp_end = i
+        i += 2
+        ch_start = i
+        while i < n and 33 <= ord(line[i]) <= 126:
+            i += 1
+        if i == ch_start or i >= n or ord(line[i]) != 32:
+            return None
+        ch_end = i
+        i += 1
+        id_start = i
+        can_id = 0
+        while i < n:
+            v = _hex(ord(line[i]))
+            if v < 0:
+                break
+            can_id = can_id * 16 + v
+            i += 1
+        width = i - id_start
+        if i >= n or ord(line[i]) != 35:  # "#"
+            return None
+        if width == 3:
+            extended = False
+        elif width == 8 and 48 <= ord(line[id_start]) <= 49:  # "0", "1": no flag bits
+            extended = True
+        else:
+            return None
+        i += 1
+        data_start = i
+        while i < n and _hex(ord(line[i])) >= 0:
+            if i + 1 >= n or _hex(ord(line[i + 1])) < 0:
+                return None  # an odd digit
+            i += 2
+        data_end = i
+        is_rx = True
+        if i < n and ord(line[i]) == 32:
+            if i + 1 >= n:
+                return None
+            c = ord(line[i + 1])
+            if c == 84 or c == 116:  # "T", "t"
+                is_rx = False
+            elif c != 82 and c != 114:  # "R", "r"
+                return None
+            i += 2
+        if i < n and ord(line[i]) == 10:
+            i += 1
+        if i != n:
+            return None
+        stamp = float(line[1:stamp_end])
+        if 2 * can_id + int(extended) not in self.keys:
+            return stamp
+        field = line[ch_start:ch_end]
+        channel = self.channels.get(field)
+        if channel is None:
+            channel = int(field) if field.isdigit() else field
+            self.channels[field] = channel
+        return Frame(stamp, can_id, extended, bytes.fromhex(line[data_start:data_end]), is_rx,
+                     channel)

@@ -35,6 +35,7 @@ from typing import IO, Any, cast
 import can
 from can.io.trc import TRCFileVersion
 
+from .decoding import CandumpPlain, Frame
 from .errors import FileError
 
 #: the name that means stdin (as an input) or stdout (as an output), candump -L text format
@@ -298,7 +299,7 @@ Foreign = float
 
 
 def read_frames(path: str | Path, keep: Collection[tuple[int, bool]],
-                stats: LogStats | None = None) -> Iterator[can.Message | Foreign]:
+                stats: LogStats | None = None) -> Iterator[can.Message | Frame | Foreign]:
     """The frames of a CAN log as :func:`read_log` reads them, but a data frame whose
     ``(arbitration_id, is_extended_id)`` is not in ``keep`` comes as its timestamp alone.
 
@@ -307,15 +308,17 @@ def read_frames(path: str | Path, keep: Collection[tuple[int, bool]],
     ``-``), ``.asc``, ``.trc`` and python-can's ``.csv`` the ID is read from the line before a
     :class:`can.Message` is built (``.asc`` and ``.trc``: the lines are sieved before python-can's
     reader sees them, :class:`_Sieve`), and only lines python-can parses without fail are taken
-    that way, so that a line python-can refuses is refused the same way. Error frames always
-    come as messages. ``.blf`` and ``.mf4`` are read by python-can's readers and then filtered.
+    that way, so that a line python-can refuses is refused the same way. A kept frame of the
+    plainest candump line comes as a :class:`~torque_observer.decoding.Frame` (python-can's
+    fields, typed; its ``data`` is ``bytes``), any other as a :class:`can.Message`. Error
+    frames always come as messages. ``.blf`` and ``.mf4`` are read by python-can's readers and then filtered.
     The errors, the skipped lines and the frame count in them are those of :func:`read_log`.
     """
     return _read(path, stats, frozenset(keep))
 
 
 def _read(path: str | Path, stats: LogStats | None,
-          keep: frozenset[tuple[int, bool]] | None) -> Iterator[can.Message | Foreign]:
+          keep: frozenset[tuple[int, bool]] | None) -> Iterator[can.Message | Frame | Foreign]:
     stats = stats if stats is not None else LogStats()
     name = "stdin" if str(path) == STDIO else str(path)
     if str(path) == STDIO:
@@ -376,33 +379,11 @@ _CAN_ID_MASK = 0x1FFFFFFF
 _SPECIAL_DATA = frozenset("#rR")
 
 
-def _candump_plain(keep: frozenset[tuple[int, bool]]) -> Callable[[str], re.Match[str] | None]:
-    """``fullmatch`` of a candump line python-can reads as a classical data frame; its groups:
-    timestamp, channel, the ID when it is in ``keep`` (None: a foreign ID), data, direction
-    (or None).
-
-    Only the plainest lines match: ``(SECONDS.FRACTION) CHANNEL ID#DATA [R|T]`` with single
-    spaces, an ID of 3 hex digits (standard) or 8 with no flag bits (extended), the data in
-    hex pairs. python-can splits such a line into exactly these fields and parses each without
-    fail, so a line that matches is a data frame for it too; any other line takes the general
-    path. The kept IDs are an alternative tried first (then any other ID), so one call reads a
-    line and says whether its ID is kept.
-    """
-    kept = sorted({f"{i:08X}" if ext else f"{i:03X}" for i, ext in keep
-                   if ext or i <= 0xFFF})
-    # no re.IGNORECASE: it costs twice the time per line; the letters' classes instead
-    alt = "|".join("".join(f"[{c}{c.lower()}]" if c.isalpha() else c for c in k)
-                   for k in kept) or "(?!)"
-    h = "[0-9A-Fa-f]"
-    return re.compile(rf"\(([0-9]+\.[0-9]+)\) ([!-~]+) (?:({alt})|{h}{{3}}|[01]{h}{{7}})#"
-                      rf"((?:{h}{h})*)(?: ([RTrt]))?\n?", re.ASCII).fullmatch
-
-
 class DataFrame(can.Message):
     """A :class:`can.Message` of a classical data frame with the slots set directly: the same
     fields as ``can.Message(timestamp=t, arbitration_id=can_id, is_extended_id=extended,
     is_rx=is_rx, dlc=len(data), data=data, channel=channel)``, at half the constructor's cost.
-    Built for every kept candump line here and every estimate frame the codec sends."""
+    Built for every estimate frame the codec sends."""
 
     __slots__ = ()
 
@@ -423,42 +404,29 @@ class DataFrame(can.Message):
 
 
 def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bool]],
-                     count: list[int]) -> Iterator[can.Message | Foreign]:
+                     count: list[int]) -> Iterator[can.Message | Frame | Foreign]:
     """candump ``-L`` text, foreign frames as their timestamps (:func:`read_frames`); adds the
     frames to ``count[0]``.
 
-    A data frame's line is read by one regular expression (:func:`_candump_plain`), which
-    also says whether its ID is kept; anything else (CAN FD,
-    remote and error frames, a line python-can might read otherwise or refuse) is split by
-    :func:`_canutils_split` or handed to python-can's own parser, one line at a time, so the
-    two agree line for line.
+    The plainest data frame's line is read in compiled code
+    (:class:`~torque_observer.decoding.CandumpPlain`: a kept one as a
+    :class:`~torque_observer.decoding.Frame`); anything else (CAN FD, remote and error frames,
+    a line python-can might read otherwise or refuse) is split by :func:`_canutils_split` or
+    handed to python-can's own parser, one line at a time, so the two agree line for line.
     """
-    plain = _candump_plain(keep)
+    plain = CandumpPlain(keep).parse
     kept: dict[str, int | None] = {}  #: ID field -> the ID to keep, or None: a foreign ID
-    ids: dict[str, int] = {}  #: a kept ID's field -> the ID
-    channels: dict[str, int | str] = {}
     n = 0
     try:
         for lineno, line in enumerate(fh, 1):
-            m = plain(line)
-            if m is None:
-                for item in _canutils_split(line, lineno, stats, keep, kept):
+            item = plain(line)
+            if item is None:
+                for other in _canutils_split(line, lineno, stats, keep, kept):
                     n += 1
-                    yield item
+                    yield other
                 continue
             n += 1
-            ts, channel, cid, data, rx = m.groups()
-            if cid is None:
-                yield float(ts)
-                continue
-            can_id = ids.get(cid)
-            if can_id is None:
-                can_id = ids[cid] = int(cid, 16)
-            ch = channels.get(channel)
-            if ch is None:
-                ch = channels[channel] = int(channel) if channel.isdigit() else channel
-            yield DataFrame(float(ts), can_id, len(cid) > 3, bytearray.fromhex(data),
-                            rx is None or rx in "rR", ch)
+            yield item
     finally:
         count[0] += n
 

@@ -26,6 +26,12 @@ class InputState:
 
     def __init__(self, spec: InputSpec) -> None:
         self.spec = spec
+        #: the spec's fields read per frame, typed (``spec`` is an interpreted dataclass)
+        self.name: str = spec.name
+        self.timeout: float = float(spec.timeout)
+        #: the DBC's FD flag and length [bytes] a frame must have (the frame-kind check)
+        self.fd: bool = bool(spec.message.is_fd)
+        self.length: int = int(spec.message.length)
         self.values: tuple[float, ...] | None = None
         self.arrival: float | None = None  #: [s] on the arrival clock
         self.accepted = 0
@@ -45,14 +51,14 @@ class InputState:
         return math.inf if self.arrival is None else max(0.0, now - self.arrival)
 
     def fresh(self, now: float) -> bool:
-        return self.age(now) <= self.spec.timeout
+        return self.age(now) <= self.timeout
 
     def read(self, data: bytes | bytearray, arrival: float) -> tuple[float, ...]:
         """Decode and check a frame (DLC, SNA, range, E2E CRC and counter); raises
         :class:`FrameError`. Nothing is held yet: the sample's plausibility decides
         (:meth:`hold`)."""
         fast = self._fast
-        values = None if fast is None else fast(data)
+        values = None if fast is None else fast.decode(data)
         if values is None:  # not a good frame of plain integer signals: the checked path
             values = self.spec.decode(data)
         if self.counter is not None:

@@ -27,6 +27,7 @@ from . import runtime
 from .canconfig import WHEELS
 from .codec import Mapping, Published, StatusValues, resolve
 from .config import Config
+from .decoding import Frame
 from .encoding import Payload
 from .errors import ReplayError
 from .files import Foreign, LogStats, read_frames, read_log
@@ -59,7 +60,7 @@ def csv_row(p: Published) -> list[str]:
 
 def run_replay(
     cfg: Config,
-    messages: Iterable[can.Message | Foreign],
+    messages: Iterable[can.Message | Frame | Foreign],
     emit: Callable[[can.Message], None],
     *,
     on_tick: Callable[[Core, Published], None] | None = None,
@@ -104,7 +105,7 @@ def run_replay(
     res = ReplayResult()
     last_t = -math.inf
     #: a frame after a forward jump (None: a foreign one) and its time, until the next confirms
-    ahead: tuple[can.Message | None, float] | None = None
+    ahead: tuple[can.Message | Frame | None, float] | None = None
 
     def tick(t: float) -> None:
         if write is None:
@@ -120,14 +121,14 @@ def run_replay(
             on_tick(core, core.last)
         res.ticks += 1
 
-    def count(msg: can.Message | None, ts: float) -> None:
+    def count(msg: can.Message | Frame | None, ts: float) -> None:
         """A frame that drives no tick: counted by its reason (a foreign one: unknown ID)."""
         if msg is None:
             stats.unknown_ids += 1
         else:
             core.on_frame(msg, ts)
 
-    def take(msg: can.Message | None, ts: float) -> None:
+    def take(msg: can.Message | Frame | None, ts: float) -> None:
         nonlocal last_t
         if grid.origin is None:
             if msg is None or (msg.arbitration_id, bool(msg.is_extended_id)) not in inputs:
@@ -158,7 +159,7 @@ def run_replay(
     for item in messages:
         if progress is not None:
             progress.update(1)
-        msg: can.Message | None
+        msg: can.Message | Frame | None
         if type(item) is float:
             # a foreign frame between two ticks on a consistent clock, nothing pending: all
             # that take() would do is count it and move the clock on
@@ -169,7 +170,7 @@ def run_replay(
                 continue
             msg, ts = None, item
         else:
-            msg = cast(can.Message, item)
+            msg = cast("can.Message | Frame", item)
             ts = float(msg.timestamp)
             if ahead is None and last_t - BACKWARD <= ts < due and ts <= last_t + jump:
                 # the same shortcut for a frame to decode: take() would move the clock on and
@@ -226,7 +227,7 @@ def replay_ids(mapping: Mapping) -> tuple[frozenset[tuple[int, bool]], frozenset
 
 
 def log_frames(src: str | Path, mapping: Mapping,
-               stats: LogStats | None = None) -> Iterable[can.Message | Foreign]:
+               stats: LogStats | None = None) -> Iterable[can.Message | Frame | Foreign]:
     """The frames of log ``src`` (``-``: stdin) for :func:`run_replay` with ``mapping``: the
     foreign ones reduced to their times in the reader (:func:`~torque_observer.files.read_frames`),
     but all whole when the runtime logs at DEBUG (``--debug``): it logs each foreign frame, as

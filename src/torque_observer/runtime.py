@@ -41,6 +41,7 @@ from .config import Config
 from .e2e import counter_of
 from .encoding import EstimateEncoder, Payload
 from .errors import BusError
+from .decoding import Frame
 from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
 from .observer import Estimate, Observer
@@ -143,10 +144,8 @@ class Core:
         accel = mapping.acceleration
         self.acceleration = InputState(accel) if accel is not None else None
         self._by_id = {k: self._state_for(spec.name) for k, spec in mapping.by_id.items()}
-        #: per input state: the DBC's (FD flag, length [bytes]) a frame must have, looked up
-        #: once (the frame-kind check of :mod:`~torque_observer.plausibility`)
-        self._kind = {id(st): (bool(st.spec.message.is_fd), int(st.spec.message.length))
-                      for st in self._by_id.values()}
+        #: the same by ``2 * ID + extended`` (an int key: no tuple per frame)
+        self._by_key = {2 * i + int(ext): st for (i, ext), st in self._by_id.items()}
         self.clock = SampleClock()
         states = self.states()
         #: per input: the latest frame time [s] (a frame more than BACKWARD before it is refused)
@@ -201,7 +200,8 @@ class Core:
 
     # -- receiving ------------------------------------------------------------------------
 
-    def on_frame(self, msg: can.Message, arrival: float, wall: float | None = None) -> None:
+    def on_frame(self, msg: can.Message | Frame, arrival: float,
+                 wall: float | None = None) -> None:
         """Take one received frame; bad frames are counted and logged at a rate limit.
 
         ``wall`` [s]: the wall clock minus the arrival clock when the frame was taken off the bus
@@ -211,40 +211,55 @@ class Core:
         after a stall) also goes to :attr:`on_sample`, so that calibration reads its inputs
         exactly as the daemon does.
         """
-        s = self.stats
+        if isinstance(msg, Frame):  # the candump reader's classical data frame: typed fields
+            state = self._by_key.get(2 * msg.arbitration_id + int(msg.is_extended_id))
+            if state is None:
+                self._unknown(msg.arbitration_id, arrival)
+            elif self._kind_ok(state, False, msg.dlc, arrival):
+                self._take(state, msg.timestamp, msg.data, arrival, wall)
+            return
         if msg.is_error_frame:
-            s.error_frames += 1
+            self.stats.error_frames += 1
             self.limited.warning("errframe", arrival, "CAN error frame received (id %#x)",
                                  msg.arbitration_id)
             return
         state = None if msg.is_remote_frame else self._by_id.get(
             (msg.arbitration_id, bool(msg.is_extended_id)))
         if state is None:
-            s.unknown_ids += 1
-            self.limited.log(logging.DEBUG, "unknown", arrival, "ignoring frame id %#x",
-                             msg.arbitration_id)
-            return
+            self._unknown(msg.arbitration_id, arrival)
+        elif self._kind_ok(state, bool(msg.is_fd), int(msg.dlc), arrival):
+            self._take(state, float(msg.timestamp), msg.data, arrival, wall)
+
+    def _unknown(self, can_id: Any, arrival: float) -> None:
+        self.stats.unknown_ids += 1
+        self.limited.log(logging.DEBUG, "unknown", arrival, "ignoring frame id %#x", can_id)
+
+    def _kind_ok(self, state: InputState, fd: bool, dlc: int, arrival: float) -> bool:
+        """A frame of an input: is it of the DBC's kind (FD flag, length)? Counted if not."""
         self.bus_up = True
+        if fd == state.fd and dlc == state.length:
+            return True
         spec = state.spec
-        fd, length = self._kind[id(state)]
-        if bool(msg.is_fd) != fd or int(msg.dlc) != length:
-            s.dlc_errors += 1
-            self.plausibility.reject(spec.name, Reject.FRAME_KIND)
-            self._rejected(Reject.FRAME_KIND, arrival, "%s: FD %s, %d bytes; the DBC: FD %s, %d",
-                           spec.message.name, msg.is_fd, msg.dlc, spec.message.is_fd,
-                           spec.message.length)
-            return
+        self.stats.dlc_errors += 1
+        self.plausibility.reject(spec.name, Reject.FRAME_KIND)
+        self._rejected(Reject.FRAME_KIND, arrival, "%s: FD %s, %d bytes; the DBC: FD %s, %d",
+                       spec.message.name, fd, dlc, spec.message.is_fd, spec.message.length)
+        return False
+
+    def _take(self, state: InputState, stamp: float, data: bytes | bytearray, arrival: float,
+              wall: float | None) -> None:
+        """A frame of an input, of its kind: timed, decoded, checked, held, sampled."""
         try:
-            t = self._frame_time(state, msg, arrival, wall)
+            t = self._frame_time(state, stamp, arrival, wall)
         except FrameError as err:
             self._drop_time(state, err, arrival)
             return
         try:
-            values = state.read(msg.data, t)
+            values = state.read(data, t)
         except FrameError as err:
             self._count_drop(err.reason)
             if err.reason is Drop.INVALID:
-                self.plausibility.reject(spec.name, Reject.INVALID_RAW)
+                self.plausibility.reject(state.name, Reject.INVALID_RAW)
             self.limited.warning(f"drop-{err.reason.name}", arrival, "dropped frame: %s", err)
             self._hint_e2e(state, err)
             return
@@ -254,21 +269,21 @@ class Core:
             if reason is None:
                 state.hold(values, t)
             else:
-                self._rejected(reason, arrival, "%s %s N", spec.message.name, values)
+                self._rejected(reason, arrival, "%s %s N", state.spec.message.name, values)
             return
         if state is not self.speeds:
             state.hold(values, t)
             return
-        reason = self.plausibility.speeds(t, values, bytes(msg.data), self._speed_reference(t))
+        reason = self.plausibility.speeds(t, values, bytes(data), self._speed_reference(t))
         if reason is not None:
-            self._rejected(reason, arrival, "%s %s rad/s", spec.message.name, values)
+            self._rejected(reason, arrival, "%s %s rad/s", state.spec.message.name, values)
             return
         state.hold(values, t)
         paired = self._pair(values, t)
         if self.grid is None:
             self._sample(t, paired, arrival)
             return
-        counter = counter_of(msg.data) if state.counter is not None else None
+        counter = counter_of(data) if state.counter is not None else None
         for ts, held in self.grid.push(t, paired, counter):
             self._sample(ts, held, arrival)
 
@@ -303,7 +318,7 @@ class Core:
     # -- time (docs/daemon.md, "Time faults") ---------------------------------------------
 
     def _frame_time(
-        self, state: InputState, msg: can.Message, arrival: float, wall: float | None
+        self, state: InputState, ts: float, arrival: float, wall: float | None
     ) -> float:
         """The frame's time [s] on the arrival clock, from its own timestamp; or FrameError.
 
@@ -312,7 +327,6 @@ class Core:
         (:meth:`_commit_time`). A stamp of exactly 0.0 while the arrival is not 0 is
         python-can's "not stamped": timed by its arrival, counted, and said once.
         """
-        ts = float(msg.timestamp)
         if not (math.isfinite(ts) and math.isfinite(arrival)):
             raise FrameError(Drop.TIME_INVALID, f"timestamp {ts!r}, arrival {arrival!r}")
         if ts == 0.0 and arrival != 0.0:
@@ -324,7 +338,7 @@ class Core:
             t = arrival
         else:
             t = self.clock(ts, arrival, wall)
-        prev = self._stamp.get(state.spec.name)
+        prev = self._stamp.get(state.name)
         if prev is not None and t < prev - BACKWARD:
             raise FrameError(Drop.TIME_BACKWARD, f"{state.spec.message.name}: stamped "
                              f"{prev - t:.3f} s before the previous one")
@@ -335,7 +349,7 @@ class Core:
         sender's, so its time is the input's latest and its cycle is measured. A frame that
         failed to decode is not the sender's: a bad CRC stamped ahead must not make the
         sender's next frames "backward", nor a flood on its ID its cycle."""
-        name = state.spec.name
+        name = state.name
         prev = self._stamp.get(name)
         self._stamp[name] = t if prev is None else max(t, prev)
         mon = self.cycles[name]

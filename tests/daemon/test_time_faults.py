@@ -175,7 +175,7 @@ def test_a_bad_frame_never_raises_out_of_the_live_loop(cfg, inputs, channel):
         core = Core(cfg, mapping)
         boom = [0]
 
-        class Broken(dict):  # a bug in one frame's handling (the frame-kind lookup raises)
+        class Broken(dict):  # a bug in one frame's handling (the cycle monitors' look-up raises)
             def __getitem__(self, key):
                 boom[0] += 1
                 raise RuntimeError("bug")
@@ -186,7 +186,7 @@ def test_a_bad_frame_never_raises_out_of_the_live_loop(cfg, inputs, channel):
         assert rt.run(duration=0.1) == 0
         assert core.stats.time_invalid == 2 and core.stats.zero_stamps == 1
         assert core.stats.time_future == 1
-        core._kind = Broken(core._kind)
+        core.cycles = Broken(core.cycles)
         tx.send(inputs.wheel_speeds([30.0] * 4))
         assert rt.run(duration=0.1) == 0
         assert boom[0] == 1 and core.stats.frame_faults == 1
