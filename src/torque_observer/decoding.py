@@ -17,6 +17,7 @@ reads them natively rather than by generic attribute look-ups.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Iterator
 from typing import Any, Final
 
 from .e2e import crc_ok
@@ -53,6 +54,8 @@ class _Signal:
         self.scale: float = float(scale)
         self.offset: float = float(offset)
         self.has_bad: bool = bool(self.bad)
+        #: the same as a list: a few native comparisons, no boxed int for a set look-up
+        self.bad_list: list[int] = sorted(self.bad)
         #: a little-endian signal of at most 32 bits: read from the payload's two 32-bit words
         #: (bytes 0-3, 4-7), so that no value is wider than a short (unboxed) int
         self.native: bool = not self.big and 0 < self.mask < (1 << 32)
@@ -94,7 +97,8 @@ class FastDecode:
     def decode(self, data: bytes | bytearray) -> tuple[float, ...] | None:
         """The SI values, or None (the checked path decides); what calling it does, and what
         compiled callers call (a native call, not the generic ``__call__``)."""
-        raw_bytes = bytes(data)  # indexed natively in compiled code (a bytearray: one copy)
+        # indexed natively in compiled code (a bytearray: one copy)
+        raw_bytes = data if isinstance(data, bytes) else bytes(data)
         n = len(raw_bytes)
         if n != self.length:
             return None
@@ -133,8 +137,14 @@ class FastDecode:
             else:
                 raw = (lo >> s.shift) & s.mask
             cm = s.cm
-            if cm and ((raw & cm) == s.ones or (s.has_bad and (raw & cm) in s.bad)):
-                return None
+            if cm:
+                masked = raw & cm
+                if masked == s.ones:
+                    return None
+                if s.has_bad:
+                    for b in s.bad_list:  # masked in s.bad
+                        if masked == b:
+                            return None
             if raw & s.sign:
                 raw -= s.sign << 1
             mode = s.mode
@@ -178,6 +188,10 @@ class Frame:
                 f"is_rx={self.is_rx}, channel={self.channel!r})")
 
 
+#: ``bytes.fromhex``, looked up once
+_FROMHEX: Final = bytes.fromhex
+
+
 def _hex(c: int) -> int:
     """The value of the ASCII hex digit ``c`` (a code point), -1 if it is none."""
     if 48 <= c <= 57:
@@ -202,13 +216,17 @@ class CandumpPlain:
         #: the kept IDs as ``2 * ID + extended``
         self.keys: set[int] = {2 * i + int(ext) for i, ext in keep}
         self.channels: dict[str, Any] = {}  #: the channel field -> python-can's channel
+        #: the last kept line's channel field and channel (a log has one channel, or a few)
+        self.last_field = ""
+        self.last_channel: Any = None
+        self.count = 0  #: the items :meth:`frames` gave
 
     def parse(self, line: str) -> Frame | float | None:
         n = len(line)
-        if n < 9 or ord(line[0]) != 40:  # "("
+        if n < 11 or ord(line[0]) != 40:  # "("
             return None
         i = 1
-        while i < n and 48 <= ord(line[i]) <= 57:
+        while i < n and 48 <= ord(line[i]) <= 57:  # [0-9]+
             i += 1
         if i == 1 or i >= n or ord(line[i]) != 46:  # "."
             return None
@@ -221,11 +239,20 @@ class CandumpPlain:
         stamp_end = i
         i += 2
         ch_start = i
-        while i < n and 33 <= ord(line[i]) <= 126:
+        last = self.last_field
+        same = True  #: the channel field so far is the last kept line's
+        while i < n:
+            c = ord(line[i])
+            if c < 33 or c > 126:  # [!-~]
+                break
+            k = i - ch_start
+            if same and (k >= len(last) or ord(last[k]) != c):
+                same = False
             i += 1
         if i == ch_start or i >= n or ord(line[i]) != 32:
             return None
         ch_end = i
+        same = same and ch_end - ch_start == len(last)
         i += 1
         id_start = i
         can_id = 0
@@ -244,34 +271,48 @@ class CandumpPlain:
             extended = True
         else:
             return None
-        i += 1
-        data_start = i
-        while i < n and _hex(ord(line[i])) >= 0:
-            if i + 1 >= n or _hex(ord(line[i + 1])) < 0:
-                return None  # an odd digit
-            i += 2
-        data_end = i
+        data_start = i + 1
+        end = n - 1 if ord(line[n - 1]) == 10 else n  # the newline
         is_rx = True
-        if i < n and ord(line[i]) == 32:
-            if i + 1 >= n:
-                return None
-            c = ord(line[i + 1])
+        if end - 2 >= data_start and ord(line[end - 2]) == 32:  # " R" or " T"
+            c = ord(line[end - 1])
             if c == 84 or c == 116:  # "T", "t"
                 is_rx = False
             elif c != 82 and c != 114:  # "R", "r"
                 return None
-            i += 2
-        if i < n and ord(line[i]) == 10:
-            i += 1
-        if i != n:
+            end -= 2
+        width = end - data_start
+        if width % 2:
+            return None
+        try:
+            data = _FROMHEX(line[data_start:end])  # its error: a character not hex
+        except ValueError:
+            return None
+        if 2 * len(data) != width:  # fromhex skips white space: there must be none
             return None
         stamp = float(line[1:stamp_end])
         if 2 * can_id + int(extended) not in self.keys:
             return stamp
-        field = line[ch_start:ch_end]
-        channel = self.channels.get(field)
-        if channel is None:
-            channel = int(field) if field.isdigit() else field
-            self.channels[field] = channel
-        return Frame(stamp, can_id, extended, bytes.fromhex(line[data_start:data_end]), is_rx,
-                     channel)
+        if not same:
+            field = line[ch_start:ch_end]
+            channel = self.channels.get(field)
+            if channel is None:
+                channel = int(field) if field.isdigit() else field
+                self.channels[field] = channel
+            self.last_field = field
+            self.last_channel = channel
+        return Frame(stamp, can_id, extended, data, is_rx, self.last_channel)
+
+    def frames(self, lines: Iterable[str],
+               other: Callable[[str, int], Iterable[Any]]) -> Iterator[Any]:
+        """The items of ``lines``: :meth:`parse`'s for a plain line, those of ``other(line,
+        its number from 1)`` for any other; :attr:`count` counts them."""
+        for lineno, line in enumerate(lines, 1):
+            item = self.parse(line)
+            if item is None:
+                for got in other(line, lineno):
+                    self.count += 1
+                    yield got
+            else:
+                self.count += 1
+                yield item

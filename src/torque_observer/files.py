@@ -27,7 +27,7 @@ import stat
 import sys
 import tempfile
 from base64 import b64decode
-from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, cast
@@ -311,8 +311,9 @@ def read_frames(path: str | Path, keep: Collection[tuple[int, bool]],
     that way, so that a line python-can refuses is refused the same way. A kept frame of the
     plainest candump line comes as a :class:`~torque_observer.decoding.Frame` (python-can's
     fields, typed; its ``data`` is ``bytes``), any other as a :class:`can.Message`. Error
-    frames always come as messages. ``.blf`` and ``.mf4`` are read by python-can's readers and then filtered.
-    The errors, the skipped lines and the frame count in them are those of :func:`read_log`.
+    frames always come as messages. ``.blf`` and ``.mf4`` are read by python-can's readers and
+    then filtered. The errors, the skipped lines and the frame count in them are those of
+    :func:`read_log`.
     """
     return _read(path, stats, frozenset(keep))
 
@@ -414,21 +415,16 @@ def _canutils_frames(fh: IO[str], stats: LogStats, keep: frozenset[tuple[int, bo
     a line python-can might read otherwise or refuse) is split by :func:`_canutils_split` or
     handed to python-can's own parser, one line at a time, so the two agree line for line.
     """
-    plain = CandumpPlain(keep).parse
+    plain = CandumpPlain(keep)
     kept: dict[str, int | None] = {}  #: ID field -> the ID to keep, or None: a foreign ID
-    n = 0
+
+    def other(line: str, lineno: int) -> Iterator[can.Message | Foreign]:
+        return _canutils_split(line, lineno, stats, keep, kept)
+
     try:
-        for lineno, line in enumerate(fh, 1):
-            item = plain(line)
-            if item is None:
-                for other in _canutils_split(line, lineno, stats, keep, kept):
-                    n += 1
-                    yield other
-                continue
-            n += 1
-            yield item
+        yield from plain.frames(fh, other)
     finally:
-        count[0] += n
+        count[0] += plain.count
 
 
 def _canutils_split(line: str, lineno: int, stats: LogStats, keep: frozenset[tuple[int, bool]],

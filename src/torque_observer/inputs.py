@@ -122,6 +122,11 @@ class SampleClock:
         self.foreign_stamps = 0  #: frames whose stamp was not on the wall clock
 
     def __call__(self, timestamp: float, arrival: float, wall: float | None = None) -> float:
+        return self.map(timestamp, arrival, wall)
+
+    def map(self, timestamp: float, arrival: float, wall: float | None = None) -> float:
+        """The sample time [s] of a frame stamped ``timestamp``: what calling it answers (the
+        compiled ``Core`` calls this natively)."""
         if wall is not None:
             t = timestamp - wall
             if t - arrival > self.future:

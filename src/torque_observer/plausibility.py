@@ -195,8 +195,8 @@ class SpeedCheck:
         w: list[float] = [float(x) for x in omega]
         n = len(w)
         ceiling = lim.max_speed
-        for x in w:  # all(isfinite(x) and |x| <= max_speed)
-            if not (math.isfinite(x) and abs(x) <= ceiling):
+        for x in w:  # all(isfinite(x) and |x| <= max_speed); x - x: 0.0 iff finite
+            if not (x - x == 0.0 and abs(x) <= ceiling):
                 return Reject.SPEED_CEILING
         prev = self.last_w
         if prev is not None and 0.0 <= t - self.last_t <= lim.max_gap:
@@ -256,8 +256,9 @@ def estimate_beyond(
 def check_loads(limits: PlausibilityLimits, loads: Sequence[float]) -> Reject | None:
     """``None`` if the four vertical loads [N] are physical."""
     lo, hi = -limits.load_margin, limits.load_max
-    if not all(math.isfinite(f) and lo <= f <= hi for f in loads):
-        return Reject.LOAD_RANGE
+    for f in loads:  # all(isfinite(f) and lo <= f <= hi); f - f: 0.0 iff finite
+        if not (f - f == 0.0 and lo <= f <= hi):
+            return Reject.LOAD_RANGE
     if abs(sum(loads) - limits.weight) > limits.load_band * limits.weight:
         return Reject.LOAD_SUM
     return None
@@ -368,7 +369,8 @@ class Plausibility:
                 if a > fastest:
                     fastest = a
             v = fastest * self.limits.radius
-            if self.frozen.update(bytes(payload), v > self.limits.moving_speed):
+            frame = payload if isinstance(payload, bytes) else bytes(payload)
+            if self.frozen.update(frame, v > self.limits.moving_speed):
                 reason = Reject.FROZEN
         return self._verdict("wheel_speeds", reason)
 

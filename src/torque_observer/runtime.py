@@ -38,10 +38,10 @@ from .codec import (
     StatusValues,
 )
 from .config import Config
+from .decoding import Frame
 from .e2e import counter_of
 from .encoding import EstimateEncoder, Payload
 from .errors import BusError
-from .decoding import Frame
 from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
 from .observer import Estimate, Observer
@@ -274,7 +274,8 @@ class Core:
         if state is not self.speeds:
             state.hold(values, t)
             return
-        reason = self.plausibility.speeds(t, values, bytes(data), self._speed_reference(t))
+        payload = data if isinstance(data, bytes) else bytes(data)
+        reason = self.plausibility.speeds(t, values, payload, self._speed_reference(t))
         if reason is not None:
             self._rejected(reason, arrival, "%s %s rad/s", state.spec.message.name, values)
             return
@@ -327,7 +328,7 @@ class Core:
         (:meth:`_commit_time`). A stamp of exactly 0.0 while the arrival is not 0 is
         python-can's "not stamped": timed by its arrival, counted, and said once.
         """
-        if not (math.isfinite(ts) and math.isfinite(arrival)):
+        if not (ts - ts == 0.0 and arrival - arrival == 0.0):  # both finite
             raise FrameError(Drop.TIME_INVALID, f"timestamp {ts!r}, arrival {arrival!r}")
         if ts == 0.0 and arrival != 0.0:
             self.stats.zero_stamps += 1
@@ -337,7 +338,7 @@ class Core:
                             "which adds the receive loop's jitter to the sample times")
             t = arrival
         else:
-            t = self.clock(ts, arrival, wall)
+            t = self.clock.map(ts, arrival, wall)
         prev = self._stamp.get(state.name)
         if prev is not None and t < prev - BACKWARD:
             raise FrameError(Drop.TIME_BACKWARD, f"{state.spec.message.name}: stamped "

@@ -11,6 +11,8 @@ python-can's message), the same skipped lines, and the same error where python-c
 
 from __future__ import annotations
 
+import io
+import re
 from pathlib import Path
 
 import can
@@ -18,6 +20,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from torque_observer.compiled import load_pure
+from torque_observer.decoding import CandumpPlain, Frame
 from torque_observer.errors import FileError
 from torque_observer.files import LogStats, read_frames, read_log
 
@@ -56,8 +60,8 @@ def _same_as_python_can(path: Path) -> int:
         if not m.is_error_frame and (m.arbitration_id, m.is_extended_id) not in KEEP:
             assert type(item) is float and item == m.timestamp
             n += 1
-        else:
-            assert isinstance(item, can.Message) and _fields(item) == _fields(m)
+        else:  # a python-can message, or the plain line's Frame with python-can's fields
+            assert isinstance(item, can.Message | Frame) and _fields(item) == _fields(m)
     return n
 
 
@@ -92,6 +96,90 @@ def test_candump_lines_read_as_python_can_reads_them(tmp_path, lines):
     src = tmp_path / "x.log"
     src.write_text(good + "".join(lines) + good)
     _same_as_python_can(src)
+
+
+def _plain_pattern(keep: frozenset[tuple[int, bool]]):
+    """The plainest candump line as a regular expression (the reader's before round 11):
+    the reference of :class:`~torque_observer.decoding.CandumpPlain`. Groups: timestamp,
+    channel, the ID when kept (None: foreign), data, direction."""
+    kept = sorted({f"{i:08X}" if ext else f"{i:03X}" for i, ext in keep if ext or i <= 0xFFF})
+    alt = "|".join("".join(f"[{c}{c.lower()}]" if c.isalpha() else c for c in k)
+                   for k in kept) or "(?!)"
+    h = "[0-9A-Fa-f]"
+    return re.compile(rf"\(([0-9]+\.[0-9]+)\) ([!-~]+) (?:({alt})|{h}{{3}}|[01]{h}{{7}})#"
+                      rf"((?:{h}{h})*)(?: ([RTrt]))?\n?", re.ASCII).fullmatch
+
+
+PLAIN = _plain_pattern(KEEP)
+PARSERS = [CandumpPlain(KEEP).parse, load_pure("decoding").CandumpPlain(KEEP).parse]
+
+
+def _plain_agrees(line: str) -> None:
+    """Both parsers (compiled, pure) read ``line`` as the pattern does, with python-can's
+    fields for a kept frame."""
+    m = PLAIN(line)
+    for parse in PARSERS:
+        got = parse(line)
+        if m is None:
+            assert got is None, (line, got)
+            continue
+        ts, _channel, cid, data, rx = m.groups()
+        if cid is None:
+            assert type(got) is float and got == float(ts), (line, got)
+            continue
+        want = list(can.CanutilsLogReader(io.StringIO(line)))
+        assert len(want) == 1 and got is not None and type(got) is not float
+        assert _fields(got) == _fields(want[0]), (line, got, want[0])
+        assert (got.arbitration_id, got.is_extended_id, got.is_rx) == (
+            int(cid, 16), len(cid) > 3, rx is None or rx in "rR")
+        assert type(got.data) is bytes and got.data == bytes.fromhex(data)
+
+
+#: a plain line's fields, and what goes wrong near each of them
+stamps = st.sampled_from(["1.000100", "2.5", "17.000000", "0.0", "1e3", "x1.0", "3.", ".5",
+                          "1..2", "1.2.3", "١.٢", "12", "(1.0", "1.0)", "-1.0", " 1.0"])
+channels = st.sampled_from(["vcan0", "can1", "0", "12", "v c", "", "c#h", "ä", "c\x7f", "c\t",
+                            "007", "x" * 20])
+ids_edge = st.one_of(ids, st.sampled_from(["", "1a", "2000000F", "0000000g", "1A3 ", " 1A3",
+                                           "0x1", "1_3", "+13"]))
+datas = st.one_of(hexes, st.sampled_from(["R", "RR", "r8", "#1AABB", "ZZ", "+1", "11 22",
+                                          " 11", "11 ", "1122\t", "١١", "1\n1", "0x"]))
+ends = st.sampled_from(["", "\n", " R", " T", " r", " t", " R\n", " X", "  R", " R ", " RT",
+                        "\n\n", "\r\n", " \n", "R"])
+
+
+@settings(max_examples=3000, deadline=None)
+@given(stamps, st.sampled_from([" ", " ", "  ", "\t", ""]), channels,
+       st.sampled_from([" ", " ", "  ", ""]), ids_edge, st.sampled_from(["#", "#", "##", ""]),
+       datas, ends, st.sampled_from(["(", "(", " (", ""]))
+def test_the_plain_line_parser_reads_what_the_pattern_matches(stamp, sp1, channel, sp2, cid,
+                                                               hash_, data, end, lead):
+    _plain_agrees(f"{lead}{stamp}){sp1}{channel}{sp2}{cid}{hash_}{data}{end}")
+
+
+@settings(max_examples=1500, deadline=None)
+@given(st.text(st.sampled_from("()0123456789.abcdefABCDEF# RTrtvcanx\n\t"), max_size=60))
+def test_the_plain_line_parser_on_junk(line):
+    _plain_agrees(line)
+    _plain_agrees("(1.5) vcan0 " + line)
+    _plain_agrees("(1.5) vcan0 1A3#" + line)
+
+
+def test_the_plain_line_parser_on_its_edges():
+    """Lines of every kind the pattern takes or refuses by one character; the control that
+    the cases above reach all three answers."""
+    lines = ["(1.5) vcan0 1A3#1122 R\n", "(1.5) vcan0 1a3#\n", "(1.5) 0 18DAF110#01 T",
+             "(1.5) vcan0 555#11", "(1.5) vcan0 18daf111#0011223344556677\n",
+             "(1.5) vcan0 1A3# R\n", "(1.5) vcan0 1A3#11  R\n", "(1.5) vcan0 1A3#11 \n",
+             "(1.5) vcan0 20000080#00\n", "(1.5) vcan0 1A3#1\n", "(1.5)  vcan0 1A3#11\n",
+             "(1.5) vcan0 1A3#11\n\n", "(1.5) v\x7f 1A3#11\n", "(1.5) vcan0 1A3#11 22\n",
+             "(1.5) vcan0 1A3# 11\n", "(1.5) vcan0 1A3#11\t\n", "(1.5) vcan0 1A3#R\n"]
+    kinds = set()
+    for line in lines:
+        _plain_agrees(line)
+        got = PARSERS[0](line)
+        kinds.add("none" if got is None else type(got).__name__)
+    assert kinds == {"none", "float", "Frame"}
 
 
 def test_plain_candump_foreign_lines_take_the_fast_path(tmp_path):
