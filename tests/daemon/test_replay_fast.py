@@ -19,6 +19,7 @@ import pytest
 
 from torque_observer.codec import resolve
 from torque_observer.config import load_config
+from torque_observer.decoding import Frame
 from torque_observer.files import LogStats, read_frames, read_log
 from torque_observer.inject import generate, with_foreign, write_log
 from torque_observer.replay import replay_file, replay_ids
@@ -76,7 +77,8 @@ def test_fast_and_plain_replay_are_byte_identical(cfg, bus, fmt, tmp_path):
     assert (fast / "est.log").read_bytes() == (plain / "est.log").read_bytes()
     assert (fast / "est.csv").read_bytes() == (plain / "est.csv").read_bytes()
     # the fast path did skip: every foreign frame (as python-can reads the file back) came as
-    # its bare time, every other frame as python-can's message
+    # its bare time, every other frame as python-can's message (a plain candump line's as a
+    # Frame with its fields)
     keep = replay_ids(resolve(cfg))[0]
     items = list(read_frames(src, keep, LogStats()))
     whole = list(read_log(src))
@@ -87,7 +89,7 @@ def test_fast_and_plain_replay_are_byte_identical(cfg, bus, fmt, tmp_path):
             assert item == m.timestamp
             n_foreign += 1
         else:
-            assert isinstance(item, can.Message) and _fields(item) == _fields(m)
+            assert isinstance(item, can.Message | Frame) and _fields(item) == _fields(m)
     assert n_foreign > 0.85 * len(items)
 
 
