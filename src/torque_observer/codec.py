@@ -36,7 +36,7 @@ from .encoding import FLOAT as _FLOAT
 from .encoding import IDENTITY as _IDENTITY
 from .encoding import LINEAR as _LINEAR
 from .encoding import LINEAR_INT as _LINEAR_INT
-from .encoding import EstimateEncoder, Packer, Payload, Sender
+from .encoding import EstimateEncoder, Frames, Packer, Payload, Sender
 from .errors import ConfigError, DbcError, Drop, FrameError, KeyPath
 from .files import DataFrame
 from .plausibility import MAX_ACCELERATION, G, RawCheck, Reject, invalid_raw
@@ -1004,6 +1004,12 @@ class OutputEncoder:
         """The four ObserverStatus pages' payloads, values in :data:`STATUS_SIGNALS` order:
         page 3 carries the next two 16-bit counters of :data:`COUNTERS16` (all of them in 14
         status periods)."""
+        out = Frames()
+        self.status_into(s, out)
+        return out.payloads
+
+    def status_into(self, s: StatusValues, out: Frames) -> None:
+        """:meth:`status_payloads`' frames handed to ``out`` in their order."""
         ev, up = int(s.estimates_valid), int(s.bus_up)
         a = self._counter16
         b = (a + 1) % len(COUNTERS16)
@@ -1020,8 +1026,8 @@ class OutputEncoder:
             (ev, up, 3, a, s.counter16(a), b, s.counter16(b)),
         )
         tx = self._senders["ObserverStatus"]
-        return [pack.sealed(values, tx)  # tx.protect(pack.pack(values)), typed
-                for pack, values in zip(self._status_packs, pages, strict=True)]
+        for pack, values in zip(self._status_packs, pages, strict=True):
+            pack.seal_into(values, tx, out)  # tx.protect(pack.pack(values)), typed
 
     def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
         """:meth:`status_payloads` as frames timestamped ``t`` [s]."""

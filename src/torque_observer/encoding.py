@@ -172,6 +172,15 @@ class Packer:
         self.words(values)
         return tx.seal(self.lo, self.hi, self.length)
 
+    def seal_into(self, values: Sequence[Any], tx: Sender, out: Frames) -> None:
+        """:meth:`sealed`'s frame handed to ``out``: a native packer's as its sealed words
+        (no payload object unless ``out`` makes one)."""
+        if not self.native or self.length < 2:
+            out.data(tx.protect(self.pack(values)))
+            return
+        self.words(values)
+        out.words(tx, tx.seal_lo(self.lo, self.hi, self.length), self.hi, self.length)
+
 
 def _payload(lo: int, hi: int, length: int) -> bytes:
     """``length`` bytes of the little-endian words ``lo`` (bytes 0-3) and ``hi`` (4-7)."""
@@ -206,6 +215,12 @@ class Sender:
         Profile 2 CRC in byte 0, computed here: the bytes :meth:`protect` gives (Profile 2:
         CRC8H2F, start 0xFF, over bytes 1 .. length-1 then ``DataIDList[counter]``, final XOR
         0xFF)."""
+        return (self.frame_id, self.extended,
+                bytearray(_payload(self.seal_lo(lo, hi, length), hi, length)))
+
+    def seal_lo(self, lo: int, hi: int, length: int) -> int:
+        """:meth:`seal`'s low word (counter and CRC written; ``hi`` stays as it is), and the
+        counter advanced: the sealed frame as words."""
         counter = self.counter
         self.counter = (counter + 1) % COUNTER_MODULO
         lo = (lo & 0xFFFFF0FF) | (counter << 8)
@@ -215,14 +230,130 @@ class Sender:
             b = (lo >> (8 * k)) & 0xFF if k < 4 else (hi >> (8 * (k - 4))) & 0xFF
             crc = table[crc ^ b]
         crc = table[crc ^ self.ids[counter]] ^ 0xFF
-        lo = (lo & 0xFFFFFF00) | crc
-        return (self.frame_id, self.extended, bytearray(_payload(lo, hi, length)))
+        return (lo & 0xFFFFFF00) | crc
+
+
+#: a byte's two upper-case hex digits: candump text's payload (``data.hex().upper()``)
+HEX: Final = tuple(f"{b:02X}" for b in range(256))
+#: lines a :class:`CandumpLines` holds before it writes them (one write per this many)
+_LINES_PER_WRITE: Final = 1024
+
+
+def hex_words(lo: int, hi: int, length: int) -> str:
+    """``data.hex().upper()`` of the ``length`` (0-8) bytes of little-endian words ``lo``
+    (bytes 0-3) and ``hi`` (bytes 4-7)."""
+    h = HEX
+    if length == 8:
+        return (f"{h[lo & 0xFF]}{h[(lo >> 8) & 0xFF]}{h[(lo >> 16) & 0xFF]}{h[(lo >> 24) & 0xFF]}"
+                f"{h[hi & 0xFF]}{h[(hi >> 8) & 0xFF]}{h[(hi >> 16) & 0xFF]}{h[(hi >> 24) & 0xFF]}")
+    if length == 4:
+        return f"{h[lo & 0xFF]}{h[(lo >> 8) & 0xFF]}{h[(lo >> 16) & 0xFF]}{h[(lo >> 24) & 0xFF]}"
+    return "".join([h[(lo >> (8 * k)) & 0xFF] if k < 4 else h[(hi >> (8 * (k - 4))) & 0xFF]
+                    for k in range(length)])
+
+
+def candump_head(channel: str, can_id: int, extended: bool) -> str:
+    """The text of a candump ``-L`` line between its timestamp and its payload, as python-can's
+    ``CanutilsLogWriter`` writes it for a data frame: `` CHANNEL ID#`` (``channel`` as that
+    writer names it: ``can0`` for 0)."""
+    return f" {channel} {can_id:08X}#" if extended else f" {channel} {can_id:03X}#"
+
+
+def candump_line(stamp: str, head: str, data: bytes | bytearray, rx: bool) -> str:
+    """One candump ``-L`` line of a classical data frame: ``stamp`` (``(t)``: the timestamp as
+    python-can's ``CanutilsLogWriter`` writes it, ``f"({t:f})"``), ``head``
+    (:func:`candump_head`), the payload in upper-case hex and `` R`` (received) or `` T``."""
+    return f"{stamp}{head}{data.hex().upper()}{' R' if rx else ' T'}\n"
+
+
+class Frames:
+    """Where a tick's sealed output frames go, one by one as they are made: here into
+    :attr:`payloads` as ``(arbitration ID, extended, data)`` (the live loop's frames);
+    :class:`CandumpLines` writes them as candump text instead, without payload objects."""
+
+    def __init__(self) -> None:
+        self.payloads: list[Payload] = []
+        self.count = 0  #: frames taken
+
+    def begin(self, t: float) -> None:
+        """The frames that follow are stamped ``t`` [s] (a tick's time)."""
+
+    def words(self, tx: Sender, lo: int, hi: int, length: int) -> None:
+        """A frame of ``tx`` whose ``length`` payload bytes are the little-endian words ``lo``
+        (bytes 0-3) and ``hi`` (4-7), sealed."""
+        self.payloads.append((tx.frame_id, tx.extended, bytearray(_payload(lo, hi, length))))
+        self.count += 1
+
+    def data(self, frame: Payload) -> None:
+        """A sealed frame as its payload (a packer of the big-integer path)."""
+        self.payloads.append(frame)
+        self.count += 1
+
+
+class CandumpLines(Frames):
+    """Sealed frames as candump ``-L`` lines into text file ``file``: byte for byte what
+    python-can's ``CanutilsLogWriter(file, channel)`` writes for each as a transmitted
+    classical data frame without a channel of its own, stamped at :meth:`begin`'s time
+    (``tests/daemon/test_candump_text.py``). ``first``: that writer's ``last_timestamp`` (the
+    first frame's stamp, None before one was written); a frame stamped before it is written
+    with it, as that writer does. The lines are written every :data:`_LINES_PER_WRITE` lines
+    and at :meth:`flush`."""
+
+    def __init__(self, channel: str, file: Any, first: float | None = None) -> None:
+        super().__init__()
+        self.channel = channel  #: as the line names it (``can0`` for 0)
+        self.file = file
+        self.first = first
+        self.stamp = ""  #: the current frames' ``(t)``
+        self.parts: list[str] = []
+        self.heads: dict[Sender, str] = {}
+
+    def begin(self, t: float) -> None:
+        first = self.first
+        if first is None:
+            first = self.first = t or 0.0
+        self.stamp = f"({first if t < first else t:f})"
+        if len(self.parts) >= _LINES_PER_WRITE:
+            self.flush()
+
+    def words(self, tx: Sender, lo: int, hi: int, length: int) -> None:
+        stamp, head, h = self.stamp, self.head(tx), HEX
+        if length == 8:  # the line in one string build, not the payload's text first
+            line = (f"{stamp}{head}{h[lo & 0xFF]}{h[(lo >> 8) & 0xFF]}{h[(lo >> 16) & 0xFF]}"
+                    f"{h[(lo >> 24) & 0xFF]}{h[hi & 0xFF]}{h[(hi >> 8) & 0xFF]}"
+                    f"{h[(hi >> 16) & 0xFF]}{h[(hi >> 24) & 0xFF]} T\n")
+        elif length == 4:
+            line = (f"{stamp}{head}{h[lo & 0xFF]}{h[(lo >> 8) & 0xFF]}{h[(lo >> 16) & 0xFF]}"
+                    f"{h[(lo >> 24) & 0xFF]} T\n")
+        else:
+            line = f"{stamp}{head}{hex_words(lo, hi, length)} T\n"
+        self.parts.append(line)
+        self.count += 1
+
+    def data(self, frame: Payload) -> None:
+        can_id, extended, data = frame
+        self.parts.append(candump_line(self.stamp, candump_head(self.channel, can_id, extended),
+                                       data, False))
+        self.count += 1
+
+    def head(self, tx: Sender) -> str:
+        """:func:`candump_head` of ``tx``'s frames (made once)."""
+        head = self.heads.get(tx)
+        if head is None:
+            head = self.heads[tx] = candump_head(self.channel, tx.frame_id, tx.extended)
+        return head
+
+    def flush(self) -> None:
+        """Write the lines held."""
+        if self.parts:
+            self.file.write("".join(self.parts))
+            self.parts = []
 
 
 def clamp(lim: Limits, value: float) -> tuple[float, bool]:
     """(value within the DBC range ``lim``, True if it was already finite and inside)."""
     lo, hi = lim
-    if not math.isfinite(value):
+    if value - value != 0.0:  # not finite (math.isfinite is a generic call when compiled)
         return 0.0, False
     if value < lo:
         return lo, False
@@ -293,25 +424,32 @@ class EstimateEncoder:
                  scale: Sequence[float], grade: float, mismatch: bool, aided: bool,
                  radius: Sequence[float]) -> list[Payload]:
         """The tick's payloads of clamped values (``codec.Published``'s fields)."""
+        out = Frames()
+        self.seal_into(out, valid, degraded, reset, speed, tq, fx, sigma, scale, grade,
+                       mismatch, aided, radius)
+        return out.payloads
+
+    def seal_into(self, out: Frames, valid: bool, degraded: bool, reset: bool, speed: float,
+                  tq: Sequence[float], fx: Sequence[float], sigma: Sequence[float],
+                  scale: Sequence[float], grade: float, mismatch: bool, aided: bool,
+                  radius: Sequence[float]) -> None:
+        """:meth:`payloads`' frames handed to ``out`` in their order."""
         v = int(valid)
         d = int(degraded and valid)
         tf, tr = self.torque
         ff, fr = self.force
-        out = [
-            tf.sealed((0, v, d, tq[0], tq[1]), self.torque_tx),
-            tr.sealed((1, v, d, tq[2], tq[3]), self.torque_tx),
-            ff.sealed((0, v, d, fx[0], fx[1]), self.force_tx),
-            fr.sealed((1, v, d, fx[2], fx[3]), self.force_tx),
-        ]
+        tf.seal_into((0, v, d, tq[0], tq[1]), self.torque_tx, out)
+        tr.seal_into((1, v, d, tq[2], tq[3]), self.torque_tx, out)
+        ff.seal_into((0, v, d, fx[0], fx[1]), self.force_tx, out)
+        fr.seal_into((1, v, d, fx[2], fx[3]), self.force_tx, out)
         conf, conf_tx = self.confidence, self.confidence_tx
         if conf is not None and conf_tx is not None:
-            out.append(conf.sealed(
-                self.confidence_values(valid, sigma, scale, grade, mismatch, aided), conf_tx))
+            conf.seal_into(self.confidence_values(valid, sigma, scale, grade, mismatch, aided),
+                           conf_tx, out)
         adapt, adapt_tx = self.adaptation, self.adaptation_tx
         if adapt is not None and adapt_tx is not None:
-            out.append(adapt.sealed(self.adaptation_values(radius, v), adapt_tx))
-        out.append(self.speed.sealed((v, d, int(reset), speed), self.speed_tx))
-        return out
+            adapt.seal_into(self.adaptation_values(radius, v), adapt_tx, out)
+        self.speed.seal_into((v, d, int(reset), speed), self.speed_tx, out)
 
     def confidence_values(self, valid: bool, sigma: Sequence[float], scale: Sequence[float],
                           grade: float, mismatch: bool, aided: bool) -> tuple[Any, ...]:
@@ -335,7 +473,7 @@ class EstimateEncoder:
         out: list[Any] = []
         for axle in range(2):
             x = float(radius[axle])
-            if not math.isfinite(x):
+            if x - x != 0.0:  # not finite
                 x, valid = 1.0, 0
             out.append(clamp(self.radius_lim[axle], x)[0])
         out.append(valid)

@@ -35,6 +35,7 @@ from typing import IO, Any, cast
 import can
 from can.io.trc import TRCFileVersion
 
+from .encoding import CandumpLines, candump_head, candump_line
 from .errors import FileError
 
 #: the name that means stdin (as an input) or stdout (as an output), candump -L text format
@@ -718,65 +719,83 @@ def skipped_line(path: str | Path, stats: LogStats) -> str | None:
     return f"{name}: skipped {stats.skipped} unparsable line(s) (first: {stats.first_bad})"
 
 
+def candump_channel(channel: Any) -> str:
+    """A frame's channel as python-can's ``CanutilsLogWriter`` names it in a line: ``can0``
+    for 0 or ``"0"``, any other as it formats."""
+    if isinstance(channel, int) or (isinstance(channel, str) and channel.isdigit()):
+        return f"can{channel}"
+    return f"{channel}"
+
+
 class CandumpWriter(can.CanutilsLogWriter):
-    """python-can's candump ``-L`` writer, line for line, with the common frame written in one
-    format: a classical data frame without a channel of its own, stamped no earlier than the
-    first frame (replay writes five such estimate frames per tick). Any other frame goes
-    through python-can's own code, so the text is python-can's in every case."""
+    """python-can's candump ``-L`` writer, line for line, with the common frame formatted by
+    compiled code (``encoding.candump_line``): a classical data frame on no channel or one
+    named by a string or an int, stamped no earlier than the first frame. Any other frame goes
+    through python-can's own code, so the text is python-can's in every case
+    (``tests/daemon/test_candump_text.py``). :meth:`lines` gives replay a compiled sink of its
+    estimate frames writing into the same file, without frame objects."""
 
     def __init__(self, file: Any, channel: str = "vcan0", **kwargs: Any) -> None:
         super().__init__(file, channel=channel, **kwargs)
-        ch = self.channel
-        self._prefix = f"can{ch}" if isinstance(ch, int) or (
-            isinstance(ch, str) and ch.isdigit()) else str(ch)
-        #: (arbitration ID, extended) -> the line's text between the timestamp and the data
-        self._heads: dict[tuple[int, bool], str] = {}
+        self._prefix = candump_channel(self.channel)
+        #: (channel, arbitration ID, extended) -> the line's text between timestamp and data
+        self._heads: dict[tuple[Any, int, bool], str] = {}
+        self._lines: CandumpLines | None = None
+
+    def lines(self) -> CandumpLines:
+        """Transmitted classical data frames as sealed words in, this writer's lines out
+        (:class:`~torque_observer.encoding.CandumpLines`: no channel of their own, python-can's
+        stamp rule), written at every thousand lines and when the writer stops."""
+        if self._lines is None:
+            self._lines = CandumpLines(self._prefix, self.file, self.last_timestamp)
+        return self._lines
 
     def on_message_received(self, msg: can.Message) -> None:
+        lines = self._lines
+        if lines is not None:  # its lines first, and the first stamp shared
+            lines.flush()
+            if self.last_timestamp is None:
+                self.last_timestamp = lines.first
+        self._write(msg)
+        if lines is not None:
+            lines.first = self.last_timestamp
+
+    def _write(self, msg: can.Message) -> None:
         first = self.last_timestamp
         ts = msg.timestamp
-        if (first is None or ts is None or ts < first or msg.channel is not None
-                or msg.is_error_frame or msg.is_remote_frame or msg.is_fd):
+        ch = msg.channel
+        data = msg.data
+        if (first is None or ts is None or ts < first or msg.is_error_frame
+                or msg.is_remote_frame or msg.is_fd
+                or not (ch is None or type(ch) is str or type(ch) is int)
+                or not (type(data) is bytearray or type(data) is bytes)
+                or type(msg.arbitration_id) is not int):
             super().on_message_received(msg)
             return
-        key = (msg.arbitration_id, msg.is_extended_id)
+        key = (ch, msg.arbitration_id, bool(msg.is_extended_id))
         head = self._heads.get(key)
         if head is None:
-            cid = f"{key[0]:08X}" if key[1] else f"{key[0]:03X}"
-            head = self._heads[key] = f" {self._prefix} {cid}#"
-        self.file.write(f"({ts:f}){head}{msg.data.hex().upper()}{' R' if msg.is_rx else ' T'}\n")
+            head = self._heads[key] = candump_head(
+                self._prefix if ch is None else candump_channel(ch), key[1], key[2])
+        self.file.write(candump_line(f"({ts:f})", head, data, bool(msg.is_rx)))
 
-    def write_payload(self, t: float, can_id: int, extended: bool, data: bytearray) -> None:
-        """A transmitted classical data frame at ``t`` [s] without its frame object: the line
-        :meth:`on_message_received` writes for ``DataFrame(t, can_id, extended, data,
-        is_rx=False)``."""
-        self.write_payloads(t, [(can_id, extended, data)])
+    def flush_lines(self) -> None:
+        """Write what :meth:`lines` holds."""
+        if self._lines is not None:
+            self._lines.flush()
+            if self.last_timestamp is None:
+                self.last_timestamp = self._lines.first
 
-    def write_payloads(self, t: float, payloads: Sequence[tuple[int, bool, bytearray]]) -> None:
-        """Transmitted classical data frames ``(ID, extended, data)`` all at ``t`` [s] (a
-        tick's estimate frames in replay), without frame objects: the lines
-        :meth:`write_payload` writes for each, their timestamp formatted once, in one write."""
-        first = self.last_timestamp
-        if first is None or t < first:
-            for can_id, extended, data in payloads:
-                self.on_message_received(DataFrame(t, can_id, extended, data, is_rx=False))
-            return
-        heads = self._heads
-        stamp = f"({t:f})"
-        lines = []
-        for can_id, extended, data in payloads:
-            head = heads.get((can_id, extended))
-            if head is None:
-                cid = f"{can_id:08X}" if extended else f"{can_id:03X}"
-                head = heads[(can_id, extended)] = f" {self._prefix} {cid}#"
-            lines.append(f"{stamp}{head}{data.hex().upper()} T\n")
-        self.file.write("".join(lines))
+    def stop(self) -> None:
+        self.flush_lines()
+        super().stop()
 
 
 class _StdoutWriter(CandumpWriter):
     """candump ``-L`` text on stdout; stopping flushes it but leaves stdout open."""
 
     def stop(self) -> None:
+        self.flush_lines()
         self.file.flush()
 
 

@@ -27,7 +27,7 @@ from . import runtime
 from .canconfig import WHEELS
 from .codec import Mapping, Published, StatusValues, resolve
 from .config import Config
-from .encoding import Payload
+from .encoding import Frames
 from .errors import ReplayError
 from .files import Foreign, LogStats, read_frames, read_log
 from .runtime import BACKWARD, Core, Sample, TickGrid
@@ -66,14 +66,13 @@ def run_replay(
     on_sample: Callable[[Sample], None] | None = None,
     progress: Any = None,
     mapping: Mapping | None = None,
-    write: Callable[[float, list[Payload]], None] | None = None,
+    out: Frames | None = None,
 ) -> ReplayResult:
     """Drive a Core with ``messages`` on their own clock; ``emit`` each output frame.
 
     ``mapping``: ``resolve(cfg)`` when the caller has it already (the DBCs are loaded once).
-    ``write``: takes each tick's output frames as (time [s], [(arbitration ID, extended,
-    payload), ...]) in place of ``emit`` (no frame objects:
-    ``files.CandumpWriter.write_payloads``).
+    ``out``: takes each tick's output frames as they are sealed, in place of ``emit`` (no
+    frame objects: ``files.CandumpWriter.lines``).
 
     ``on_tick`` sees each tick's published values, ``on_sample`` each wheel-speed sample the
     observer was fed (after E2E, the sample clock and de-jitter: what calibration fits to).
@@ -107,15 +106,13 @@ def run_replay(
     ahead: tuple[can.Message | None, float] | None = None
 
     def tick(t: float) -> None:
-        if write is None:
+        if out is None:
             frames = core.tick(t)
             for frame in frames:
                 emit(frame)
             res.frames_out += len(frames)
         else:
-            payloads = core.tick_payloads(t)
-            write(t, payloads)
-            res.frames_out += len(payloads)
+            core.tick_into(t, out)
         if on_tick is not None and core.last is not None:
             on_tick(core, core.last)
         res.ticks += 1
@@ -206,6 +203,8 @@ def run_replay(
     if grid.origin is not None:
         res.last = last_t
         tick(grid.due)  # one closing tick after the last frame
+    if out is not None:
+        res.frames_out += out.count
     res.samples = core.samples
     res.status = stats
     res.time_resets = stats.time_resets
@@ -308,8 +307,8 @@ def replay_file(
                 if on_frame is not None:
                     on_frame(frame)
 
-            #: candump text takes the frames' payloads as they are (no frame objects)
-            write = writer.write_payloads if isinstance(writer, CandumpWriter) \
+            #: candump text takes the frames as they are sealed (no frame objects)
+            lines = writer.lines() if isinstance(writer, CandumpWriter) \
                 and on_frame is None else None
             mapping = resolve(cfg)
             frames = log_frames(src, mapping, stats)
@@ -320,8 +319,9 @@ def replay_file(
                 progress = tqdm(total=_frame_count_hint(Path(src)), unit=" frames",
                                 unit_scale=True, desc=Path(src).name, file=sys.stderr)
             try:
-                res = run_replay(cfg, frames, emit, on_tick=on_tick, progress=progress,
-                                 mapping=mapping, write=write)
+                res = run_replay(cfg, frames, emit,
+                                 on_tick=on_tick if writer_csv is not None else None,
+                                 progress=progress, mapping=mapping, out=lines)
             finally:
                 if progress is not None:
                     progress.close()

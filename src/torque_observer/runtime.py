@@ -39,7 +39,7 @@ from .codec import (
 )
 from .config import Config
 from .e2e import counter_of
-from .encoding import EstimateEncoder, Payload
+from .encoding import EstimateEncoder, Frames, Payload
 from .errors import BusError
 from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
@@ -178,12 +178,23 @@ class Core:
         self.on_sample: Callable[[Sample], None] | None = None
         self.ticks = 0
         self.bus_up = True
-        self.last: Published | None = None
+        #: the latest tick's :class:`Published` arguments (:attr:`last` makes it when read)
+        self._published: tuple[Any, ...] | None = None
+        self._last: Published | None = None
+        self._last_valid = False  #: the latest tick's valid (False before one)
         self._reset_pending = False
         self._was_valid: bool | None = None
         self.limited = RateLimitedLog(log)
         #: replay clears the BusUp latch itself; the live loop only once a status frame was sent
         self.auto_clear_bus_event = True
+
+    @property
+    def last(self) -> Published | None:
+        """The values the latest tick published (None before one), made when first read: a
+        replay that reads no tick's values makes none."""
+        if self._last is None and self._published is not None:
+            self._last = Published(*self._published)
+        return self._last
 
     def states(self) -> list[InputState]:
         """Every configured input: wheel speeds, loads, and the brake and acceleration if any."""
@@ -450,7 +461,7 @@ class Core:
         else:
             s.brake_age, s.brake_fresh = math.inf, True
         s.resets = (est.resets if est is not None else 0) + self.observer_errors
-        s.estimates_valid = self.last is not None and self.last.valid
+        s.estimates_valid = self._last_valid
         s.bus_up = s.bus_up and self.bus_up
         p = self.plausibility
         s.rejects = tuple(p.counts.values())  # every Reject, in its order (dict.fromkeys)
@@ -468,7 +479,7 @@ class Core:
             s.state = ObserverState.INPUT_TIMEOUT
         elif est is None:
             s.state = ObserverState.STARTING
-        elif self.last is not None and not self.last.valid:
+        elif self._published is not None and not self._last_valid:
             s.state = ObserverState.INVALID_ESTIMATE
         elif est.degraded:
             s.state = ObserverState.DEGRADED
@@ -484,7 +495,15 @@ class Core:
 
     def tick_payloads(self, now: float) -> list[Payload]:
         """:meth:`tick`'s frames as ``(arbitration ID, extended, data)``, without frame
-        objects (replay's candump writer takes them so)."""
+        objects."""
+        out = Frames()
+        self.tick_into(now, out)
+        return out.payloads
+
+    def tick_into(self, now: float, out: Frames) -> None:
+        """:meth:`tick`'s frames handed to ``out`` one by one as they are sealed (replay's
+        candump text takes them so, as ``encoding.CandumpLines``: no payload objects)."""
+        out.begin(now)
         if self.grid is not None:  # a sample held after a gap that no burst followed
             for ts, held in self.grid.flush():
                 self._sample(ts, held, now)
@@ -520,32 +539,31 @@ class Core:
             sigma, scale, grade = est.sigma, est.scale, est.grade
             mismatch, aided, radius = est.mismatch, est.aided, est.radius
         self._reset_pending = False
-        frames: list[Payload] = []
         enc = self.estimates
         if enc is not None:  # what OutputEncoder.clamp_estimate and estimate_payloads do
             valid, speed, torque, force = enc.clamp(valid, speed, torque, force)
-            frames = enc.payloads(valid, degraded, reset, speed, torque, force, sigma, scale,
-                                  grade, mismatch, aided, radius)
-        pub = Published(now, valid, degraded, reset, speed, torque, force, sigma, scale, grade,
-                        mismatch, aided, radius)
-        self.last = pub
-        if pub.valid != self._was_valid:
+            enc.seal_into(out, valid, degraded, reset, speed, torque, force, sigma, scale,
+                          grade, mismatch, aided, radius)
+        self._published = (now, valid, degraded, reset, speed, torque, force, sigma, scale,
+                           grade, mismatch, aided, radius)
+        self._last = None
+        self._last_valid = valid
+        if valid != self._was_valid:
             if self._was_valid is None:
                 log.info("waiting for inputs: %s", self.describe_inputs(now))
-            elif pub.valid:
+            elif valid:
                 log.info("estimates valid: %s", self.describe_inputs(now))
             else:
                 self.limited.warning("invalid", now, "estimates invalid: %s",
                                      self.describe_inputs(now))
-            self._was_valid = pub.valid
+            self._was_valid = valid
         if self.ticks % self.status_every == 0:
             st = self.status(now)
             if self.encoder is not None:
-                frames.extend(self.encoder.status_payloads(st))
+                self.encoder.status_into(st, out)
             if self.auto_clear_bus_event:
                 self.status_delivered()
         self.ticks += 1
-        return frames
 
     def describe_inputs(self, now: float) -> str:
         parts = []
