@@ -36,7 +36,7 @@ from .encoding import FLOAT as _FLOAT
 from .encoding import IDENTITY as _IDENTITY
 from .encoding import LINEAR as _LINEAR
 from .encoding import LINEAR_INT as _LINEAR_INT
-from .encoding import EstimateEncoder, Frames, Packer, Payload, Sender
+from .encoding import EstimateEncoder, Frames, Packer, Payload, Sender, StatusEncoder
 from .errors import ConfigError, DbcError, Drop, FrameError, KeyPath
 from .files import DataFrame
 from .plausibility import MAX_ACCELERATION, G, RawCheck, Reject, invalid_raw
@@ -829,12 +829,6 @@ class Published:
         d["mismatch"], d["aided"], d["radius"] = mismatch, aided, radius
 
 
-def _age_ms(age: float) -> int:
-    if not math.isfinite(age) or age >= 0.255:
-        return 255
-    return max(0, int(age * 1000.0))
-
-
 #: EstimateConfidence's and EstimateAdaptation's signals in the order their positional
 #: packers take them (``OutputEncoder._confidence``, ``OutputEncoder._adaptation``)
 CONFIDENCE_SIGNALS = ("ConfidenceValid", "ModelMismatch", "AccelAided", "TorqueSigma_Front",
@@ -900,7 +894,6 @@ class OutputEncoder:
         #: per message: its header, alive counter and E2E protection
         self._senders = {n: Sender(int(m.frame_id), bool(m.is_extended_frame), self.ids[n])
                          for n, m in self.messages.items()}
-        self._counter16 = 0  #: the next of COUNTERS16 that status page 3 carries
         self._limits = {
             (m.name, s.name): (
                 -math.inf if s.minimum is None else float(s.minimum),
@@ -916,6 +909,18 @@ class OutputEncoder:
         #: the status pages' packers (positional, made once), by page
         self._status_packs = tuple(self._plan("ObserverStatus", names)
                                    for names in STATUS_SIGNALS)
+        #: the status pages packed and sealed, compiled (made once)
+        self.status = StatusEncoder(self._status_packs, self._senders["ObserverStatus"],
+                                    len(COUNTERS16))
+
+    @property
+    def _counter16(self) -> int:
+        """The next of :data:`COUNTERS16` that status page 3 carries."""
+        return self.status.next
+
+    @_counter16.setter
+    def _counter16(self, index: int) -> None:
+        self.status.next = index
 
     @property
     def frame_ids(self) -> list[int]:
@@ -949,7 +954,8 @@ class OutputEncoder:
     ) -> Published:
         """Clamp to the DBC ranges; any clamped or non-finite value clears ``valid``."""
         ok, sp, tq, fx = self.estimates.clamp(valid, speed, torque, force)
-        return Published(t, ok, degraded, reset, sp, tq, fx, *extra)
+        return Published(t, ok, degraded, reset, sp, cast(tuple[float, float, float, float], tq),
+                         cast(tuple[float, float, float, float], fx), *extra)
 
     def estimate_payloads(self, p: Published) -> list[Payload]:
         """Torque front/rear, force front/rear, confidence, adaptation (where the DBC has them)
@@ -1009,25 +1015,9 @@ class OutputEncoder:
         return out.payloads
 
     def status_into(self, s: StatusValues, out: Frames) -> None:
-        """:meth:`status_payloads`' frames handed to ``out`` in their order."""
-        ev, up = int(s.estimates_valid), int(s.bus_up)
-        a = self._counter16
-        b = (a + 1) % len(COUNTERS16)
-        self._counter16 = (b + 1) % len(COUNTERS16)
-        pages = (
-            (ev, up, 0, int(s.speeds_fresh), int(s.loads_fresh), int(s.brake_fresh),
-             int(s.state), _age_ms(s.speeds_age), _age_ms(s.loads_age), _age_ms(s.brake_age),
-             s.resets % 256, s.overruns % 256),
-            (ev, up, 1, s.error_frames % 256, s.unknown_ids % 256, s.dlc_errors % 256,
-             s.range_errors % 256, s.e2e_errors % 256, s.tx_drops % 256),
-            (ev, up, 2, int(s.speeds_fault), int(s.loads_fault), int(s.fault_latched),
-             int(s.cycle_mismatch), s.fault_input, s.fault_reason, s.clock_jumps % 65536,
-             s.grid_anchors % 65536),
-            (ev, up, 3, a, s.counter16(a), b, s.counter16(b)),
-        )
-        tx = self._senders["ObserverStatus"]
-        for pack, values in zip(self._status_packs, pages, strict=True):
-            pack.seal_into(values, tx, out)  # tx.protect(pack.pack(values)), typed
+        """:meth:`status_payloads`' frames handed to ``out`` in their order (compiled:
+        :class:`~torque_observer.encoding.StatusEncoder`)."""
+        self.status.seal_into(s, out)
 
     def status_frames(self, s: StatusValues, t: float) -> list[can.Message]:
         """:meth:`status_payloads` as frames timestamped ``t`` [s]."""

@@ -225,10 +225,16 @@ class Sender:
         self.counter = (counter + 1) % COUNTER_MODULO
         lo = (lo & 0xFFFFF0FF) | (counter << 8)
         table = self.table
-        crc = 0xFF
-        for k in range(1, length):
-            b = (lo >> (8 * k)) & 0xFF if k < 4 else (hi >> (8 * (k - 4))) & 0xFF
-            crc = table[crc ^ b]
+        # bytes 1-3 of the low word (all the speed frame's), then of the high word
+        crc = table[table[table[0xFF ^ ((lo >> 8) & 0xFF)] ^ ((lo >> 16) & 0xFF)]
+                    ^ ((lo >> 24) & 0xFF)] if length >= 4 else 0xFF
+        if length == 8:
+            crc = table[table[table[table[crc ^ (hi & 0xFF)] ^ ((hi >> 8) & 0xFF)]
+                              ^ ((hi >> 16) & 0xFF)] ^ ((hi >> 24) & 0xFF)]
+        else:
+            for k in range(1 if length < 4 else 4, length):
+                b = (lo >> (8 * k)) & 0xFF if k < 4 else (hi >> (8 * (k - 4))) & 0xFF
+                crc = table[crc ^ b]
         crc = table[crc ^ self.ids[counter]] ^ 0xFF
         return (lo & 0xFFFFFF00) | crc
 
@@ -237,6 +243,36 @@ class Sender:
 HEX: Final = tuple(f"{b:02X}" for b in range(256))
 #: lines a :class:`CandumpLines` holds before it writes them (one write per this many)
 _LINES_PER_WRITE: Final = 1024
+
+
+#: "00" .. "99": two decimal digits of a timestamp's microseconds
+_DEC2: Final = tuple(f"{k:02d}" for k in range(100))
+_LOW23: Final = (1 << 23) - 1
+
+
+def stamp_text(t: float) -> str:
+    """``f"{t:f}"``: ``t`` to six decimals, correctly rounded (ties to even), as Python formats
+    it; for 1 <= t < 2**31 (a log's times, epoch seconds to 2038) in typed arithmetic, by
+    ``format`` otherwise (``tests/daemon/test_candump_text.py``)."""
+    if not 1.0 <= t < 2147483648.0:
+        return f"{t:f}"
+    whole = t // 1.0
+    # t >= 1 is a multiple of 2**-52, and so is its fraction: f / 2**52 exactly, f < 2**52
+    f = int((t - whole) * 4503599627370496.0)
+    # f * 10**6 / 2**52 = f * 15625 / 2**46, in 23-bit halves of f so that no product
+    # leaves a 62-bit int (a short int in compiled code): f * 15625 = a * 2**23 + low
+    b = (f & _LOW23) * 15625
+    a = (f >> 23) * 15625 + (b >> 23)
+    micro = a >> 23
+    rest = ((a & _LOW23) << 23) | (b & _LOW23)  # of 2**46: the part below one microsecond
+    if rest > (1 << 45) or (rest == (1 << 45) and micro & 1):
+        micro += 1
+    sec = int(whole)
+    if micro == 1000000:
+        sec += 1
+        micro = 0
+    d = _DEC2
+    return f"{sec}.{d[micro // 10000]}{d[(micro // 100) % 100]}{d[micro % 100]}"
 
 
 def hex_words(lo: int, hi: int, length: int) -> str:
@@ -312,7 +348,7 @@ class CandumpLines(Frames):
         first = self.first
         if first is None:
             first = self.first = t or 0.0
-        self.stamp = f"({first if t < first else t:f})"
+        self.stamp = f"({stamp_text(first if t < first else t)})"
         if len(self.parts) >= _LINES_PER_WRITE:
             self.flush()
 
@@ -362,9 +398,9 @@ def clamp(lim: Limits, value: float) -> tuple[float, bool]:
     return value, True
 
 
-def _clamp4(limits: list[Limits], values: Sequence[float]) -> tuple[
-        tuple[float, float, float, float], bool]:
-    """Four values each clamped to its range, and whether all of them were inside."""
+def _clamp4(limits: list[Limits], values: Sequence[float]) -> tuple[tuple[float, ...], bool]:
+    """Four values each clamped to its range, and whether all of them were inside (a tuple
+    object: the tick packs and publishes it as it is, not boxed again for each)."""
     ok = True
     out: list[float] = []
     for i in range(4):
@@ -374,7 +410,50 @@ def _clamp4(limits: list[Limits], values: Sequence[float]) -> tuple[
             v = clamp(limits[i], v)[0]
             ok = False
         out.append(v)
-    return (out[0], out[1], out[2], out[3]), ok
+    return tuple(out), ok
+
+
+def age_ms(age: float) -> int:
+    """An input's age [s] as ObserverStatus carries it: whole ms, 255 for 255 ms or more (or
+    never)."""
+    if age - age != 0.0 or age >= 0.255:  # not finite, or too old
+        return 255
+    return max(0, int(age * 1000.0))
+
+
+class StatusEncoder:
+    """The four ObserverStatus pages of a ``codec.StatusValues`` ``s`` (read by attribute),
+    packed and sealed: ``packers`` per page (values in ``codec.STATUS_SIGNALS`` order), their
+    :class:`Sender`; page 3 carries the next two of ``counters`` (``codec.COUNTERS16``, by
+    ``s.counter16``), :attr:`next` the first of them."""
+
+    def __init__(self, packers: Sequence[Packer], tx: Sender, counters: int) -> None:
+        self.page0, self.page1, self.page2, self.page3 = packers
+        self.tx = tx
+        self.counters = counters  #: how many counters page 3 takes in turn
+        self.next = 0
+
+    def seal_into(self, s: Any, out: Frames) -> None:
+        """The pages' frames handed to ``out`` in their order."""
+        ev, up = int(s.estimates_valid), int(s.bus_up)
+        a = self.next
+        b = (a + 1) % self.counters
+        self.next = (b + 1) % self.counters
+        tx = self.tx
+        self.page0.seal_into(
+            (ev, up, 0, int(s.speeds_fresh), int(s.loads_fresh), int(s.brake_fresh),
+             int(s.state), age_ms(s.speeds_age), age_ms(s.loads_age), age_ms(s.brake_age),
+             int(s.resets) % 256, int(s.overruns) % 256), tx, out)
+        self.page1.seal_into(
+            (ev, up, 1, int(s.error_frames) % 256, int(s.unknown_ids) % 256,
+             int(s.dlc_errors) % 256, int(s.range_errors) % 256, int(s.e2e_errors) % 256,
+             int(s.tx_drops) % 256), tx, out)
+        self.page2.seal_into(
+            (ev, up, 2, int(s.speeds_fault), int(s.loads_fault), int(s.fault_latched),
+             int(s.cycle_mismatch), int(s.fault_input), int(s.fault_reason),
+             int(s.clock_jumps) % 65536, int(s.grid_anchors) % 65536), tx, out)
+        self.page3.seal_into((ev, up, 3, a, int(s.counter16(a)), b, int(s.counter16(b))), tx,
+                             out)
 
 
 class EstimateEncoder:
@@ -410,8 +489,8 @@ class EstimateEncoder:
         self.radius_lim: list[Limits] = lim[14:16]
 
     def clamp(self, valid: bool, speed: float, torque: Sequence[float],
-              force: Sequence[float]) -> tuple[bool, float, tuple[float, float, float, float],
-                                               tuple[float, float, float, float]]:
+              force: Sequence[float]) -> tuple[bool, float, tuple[float, ...],
+                                               tuple[float, ...]]:
         """(valid, speed, torques, forces) clamped to the DBC ranges: a clamped or non-finite
         value clears valid."""
         sp, ok = clamp(self.speed_lim, float(speed))

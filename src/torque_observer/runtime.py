@@ -39,7 +39,7 @@ from .codec import (
 )
 from .config import Config
 from .e2e import counter_of
-from .encoding import EstimateEncoder, Frames, Payload
+from .encoding import EstimateEncoder, Frames, Payload, StatusEncoder
 from .errors import BusError
 from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
@@ -95,19 +95,19 @@ class TickGrid:
         self.period = period
         self.origin: Any = None
         self.k = 0
+        #: the next tick's time, ``origin + k * period`` (valid once the grid was started;
+        #: computed when ``k`` moves, not at every read: replay reads it at every frame)
+        self.due: Any = None
 
     def start(self, origin: Any) -> None:
         """(Re)anchor the grid: the next tick is at ``origin``."""
         self.origin, self.k = origin, 0
-
-    @property
-    def due(self) -> Any:
-        """The next tick's time (the grid must have been started)."""
-        return self.origin + self.k * self.period
+        self.due = origin + 0 * self.period  # origin's type and value, as k * period adds
 
     def advance(self) -> None:
         """The tick at :attr:`due` is done."""
         self.k += 1
+        self.due = self.origin + self.k * self.period
 
     def skip_missed(self, now: Any) -> int:
         """Skip the grid points at or before ``now`` (deadlines missed); returns their number."""
@@ -116,6 +116,7 @@ class TickGrid:
             return 0
         missed = int((now - due) // self.period) + 1
         self.k += missed
+        self.due = self.origin + self.k * self.period
         return missed
 
 
@@ -136,6 +137,9 @@ class Core:
         #: its compiled estimate encoder (a native call per tick, no interpreted frames between)
         self.estimates: EstimateEncoder | None = None if self.encoder is None \
             else self.encoder.estimates
+        #: and its status pages'
+        self.status_pages: StatusEncoder | None = None if self.encoder is None \
+            else self.encoder.status
         self.observer = observer if observer is not None else Observer(cfg)
         self.speeds = InputState(mapping.speeds)
         self.loads = InputState(mapping.loads)
@@ -514,14 +518,16 @@ class Core:
         if est is None:
             degraded = False
             speed = 0.0
-            torque: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+            # tuple objects (not typed fixed-length tuples): made once, packed and published
+            # as they are
+            torque: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
             force = torque
             # codec.Published's defaults
-            sigma: tuple[float, float] = (math.nan, math.nan)
-            scale: tuple[float, float] = (1.0, 1.0)
+            sigma: tuple[float, ...] = (math.nan, math.nan)
+            scale: tuple[float, ...] = (1.0, 1.0)
             grade = 0.0
             mismatch = aided = False
-            radius: tuple[float, float] = (1.0, 1.0)
+            radius: tuple[float, ...] = (1.0, 1.0)
         else:
             # the speed of the latest sample, carried to this tick by the model's acceleration
             speed = est.speed_at(now, 2.0 * self.period)
@@ -559,8 +565,8 @@ class Core:
             self._was_valid = valid
         if self.ticks % self.status_every == 0:
             st = self.status(now)
-            if self.encoder is not None:
-                self.encoder.status_into(st, out)
+            if self.status_pages is not None:
+                self.status_pages.seal_into(st, out)
             if self.auto_clear_bus_event:
                 self.status_delivered()
         self.ticks += 1

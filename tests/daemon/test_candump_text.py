@@ -169,3 +169,23 @@ def test_a_replays_log_is_python_cans_writer_of_its_frames(tmp_path):
     ref_res = run_replay(cfg, read_log(src), emit)
     assert res.frames_out == ref_res.frames_out > 1000
     assert out.read_text() == text.getvalue()
+
+
+@pytest.mark.parametrize("enc", MODULES, ids=IDS)
+@settings(max_examples=2000, deadline=None)
+@given(t=st.one_of(stamps, st.floats(min_value=1.0, max_value=2.0 ** 31),
+                   st.integers(0, 1 << 52).map(lambda k: 1.0 + k * 2.0 ** -52)))
+def test_stamp_text_is_format_f(enc, t):
+    assert enc.stamp_text(t) == f"{t:f}"
+
+
+@pytest.mark.parametrize("enc", MODULES, ids=IDS)
+def test_stamp_text_rounds_ties_to_even_and_carries(enc):
+    """Exact ties (a fraction of k / 128: 7 812.5 microseconds apart), the carry into the
+    seconds (x.9999995 and up), the edges of the typed range and a tick grid's times."""
+    cases = [1.0 + k / 128 for k in range(128)] + [1.0, 2.0 ** 31 - 2.0 ** -21, 2.0 ** 31,
+                                                    1.9999995, 999.9999995, 1699999999.9999995]
+    cases += [1.0 + k / 2 ** 20 for k in range(0, 2 ** 20, 97)]
+    cases += [12.345 + k * 0.01 for k in range(20000)]
+    for t in cases:
+        assert enc.stamp_text(t) == f"{t:f}", t

@@ -300,10 +300,18 @@ def test_estimate_frames_are_the_frames_built_by_name(tq, fx, speed, valid, degr
         assert all(f.equals(g) for f, g in zip(a, b, strict=True))
 
 
+def _age_ms(age: float) -> int:
+    """An age [s] as ObserverStatus carries it (whole ms, 255 for 255 ms or more, or never):
+    the reference of ``encoding.age_ms``."""
+    if not math.isfinite(age) or age >= 0.255:
+        return 255
+    return max(0, int(age * 1000.0))
+
+
 def _status_by_name(enc, s, t):
     """The four ObserverStatus pages built by signal name (the encoder's by-name path): the
     reference of the positional status packers."""
-    from torque_observer.codec import COUNTERS16, _age_ms
+    from torque_observer.codec import COUNTERS16
 
     common = {"EstimatesValid": int(s.estimates_valid), "BusUp": int(s.bus_up)}
     a = enc._counter16
