@@ -40,7 +40,7 @@ from .codec import (
 from .config import Config
 from .decoding import Frame
 from .e2e import counter_of
-from .encoding import EstimateEncoder, Payload
+from .encoding import EstimateEncoder, Frames, Payload, StatusEncoder
 from .errors import BusError
 from .files import DataFrame
 from .inputs import CycleMonitor, InputState, PeriodicGrid, RateLimitedLog, SampleClock
@@ -96,19 +96,19 @@ class TickGrid:
         self.period = period
         self.origin: Any = None
         self.k = 0
+        #: the next tick's time, ``origin + k * period`` (valid once the grid was started;
+        #: computed when ``k`` moves, not at every read: replay reads it at every frame)
+        self.due: Any = None
 
     def start(self, origin: Any) -> None:
         """(Re)anchor the grid: the next tick is at ``origin``."""
         self.origin, self.k = origin, 0
-
-    @property
-    def due(self) -> Any:
-        """The next tick's time (the grid must have been started)."""
-        return self.origin + self.k * self.period
+        self.due = origin + 0 * self.period  # origin's type and value, as k * period adds
 
     def advance(self) -> None:
         """The tick at :attr:`due` is done."""
         self.k += 1
+        self.due = self.origin + self.k * self.period
 
     def skip_missed(self, now: Any) -> int:
         """Skip the grid points at or before ``now`` (deadlines missed); returns their number."""
@@ -117,6 +117,7 @@ class TickGrid:
             return 0
         missed = int((now - due) // self.period) + 1
         self.k += missed
+        self.due = self.origin + self.k * self.period
         return missed
 
 
@@ -137,6 +138,9 @@ class Core:
         #: its compiled estimate encoder (a native call per tick, no interpreted frames between)
         self.estimates: EstimateEncoder | None = None if self.encoder is None \
             else self.encoder.estimates
+        #: and its status pages'
+        self.status_pages: StatusEncoder | None = None if self.encoder is None \
+            else self.encoder.status
         self.observer = observer if observer is not None else Observer(cfg)
         self.speeds = InputState(mapping.speeds)
         self.loads = InputState(mapping.loads)
@@ -177,12 +181,23 @@ class Core:
         self.on_sample: Callable[[Sample], None] | None = None
         self.ticks = 0
         self.bus_up = True
-        self.last: Published | None = None
+        #: the latest tick's :class:`Published` arguments (:attr:`last` makes it when read)
+        self._published: tuple[Any, ...] | None = None
+        self._last: Published | None = None
+        self._last_valid = False  #: the latest tick's valid (False before one)
         self._reset_pending = False
         self._was_valid: bool | None = None
         self.limited = RateLimitedLog(log)
         #: replay clears the BusUp latch itself; the live loop only once a status frame was sent
         self.auto_clear_bus_event = True
+
+    @property
+    def last(self) -> Published | None:
+        """The values the latest tick published (None before one), made when first read: a
+        replay that reads no tick's values makes none."""
+        if self._last is None and self._published is not None:
+            self._last = Published(*self._published)
+        return self._last
 
     def states(self) -> list[InputState]:
         """Every configured input: wheel speeds, loads, and the brake and acceleration if any."""
@@ -465,7 +480,7 @@ class Core:
         else:
             s.brake_age, s.brake_fresh = math.inf, True
         s.resets = (est.resets if est is not None else 0) + self.observer_errors
-        s.estimates_valid = self.last is not None and self.last.valid
+        s.estimates_valid = self._last_valid
         s.bus_up = s.bus_up and self.bus_up
         p = self.plausibility
         s.rejects = tuple(p.counts.values())  # every Reject, in its order (dict.fromkeys)
@@ -483,7 +498,7 @@ class Core:
             s.state = ObserverState.INPUT_TIMEOUT
         elif est is None:
             s.state = ObserverState.STARTING
-        elif self.last is not None and not self.last.valid:
+        elif self._published is not None and not self._last_valid:
             s.state = ObserverState.INVALID_ESTIMATE
         elif est.degraded:
             s.state = ObserverState.DEGRADED
@@ -499,7 +514,15 @@ class Core:
 
     def tick_payloads(self, now: float) -> list[Payload]:
         """:meth:`tick`'s frames as ``(arbitration ID, extended, data)``, without frame
-        objects (replay's candump writer takes them so)."""
+        objects."""
+        out = Frames()
+        self.tick_into(now, out)
+        return out.payloads
+
+    def tick_into(self, now: float, out: Frames) -> None:
+        """:meth:`tick`'s frames handed to ``out`` one by one as they are sealed (replay's
+        candump text takes them so, as ``encoding.CandumpLines``: no payload objects)."""
+        out.begin(now)
         if self.grid is not None:  # a sample held after a gap that no burst followed
             for ts, held in self.grid.flush():
                 self._sample(ts, held, now)
@@ -510,14 +533,16 @@ class Core:
         if est is None:
             degraded = False
             speed = 0.0
-            torque: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+            # tuple objects (not typed fixed-length tuples): made once, packed and published
+            # as they are
+            torque: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
             force = torque
             # codec.Published's defaults
-            sigma: tuple[float, float] = (math.nan, math.nan)
-            scale: tuple[float, float] = (1.0, 1.0)
+            sigma: tuple[float, ...] = (math.nan, math.nan)
+            scale: tuple[float, ...] = (1.0, 1.0)
             grade = 0.0
             mismatch = aided = False
-            radius: tuple[float, float] = (1.0, 1.0)
+            radius: tuple[float, ...] = (1.0, 1.0)
         else:
             # the speed of the latest sample, carried to this tick by the model's acceleration
             speed = est.speed_at(now, 2.0 * self.period)
@@ -535,32 +560,31 @@ class Core:
             sigma, scale, grade = est.sigma, est.scale, est.grade
             mismatch, aided, radius = est.mismatch, est.aided, est.radius
         self._reset_pending = False
-        frames: list[Payload] = []
         enc = self.estimates
         if enc is not None:  # what OutputEncoder.clamp_estimate and estimate_payloads do
             valid, speed, torque, force = enc.clamp(valid, speed, torque, force)
-            frames = enc.payloads(valid, degraded, reset, speed, torque, force, sigma, scale,
-                                  grade, mismatch, aided, radius)
-        pub = Published(now, valid, degraded, reset, speed, torque, force, sigma, scale, grade,
-                        mismatch, aided, radius)
-        self.last = pub
-        if pub.valid != self._was_valid:
+            enc.seal_into(out, valid, degraded, reset, speed, torque, force, sigma, scale,
+                          grade, mismatch, aided, radius)
+        self._published = (now, valid, degraded, reset, speed, torque, force, sigma, scale,
+                           grade, mismatch, aided, radius)
+        self._last = None
+        self._last_valid = valid
+        if valid != self._was_valid:
             if self._was_valid is None:
                 log.info("waiting for inputs: %s", self.describe_inputs(now))
-            elif pub.valid:
+            elif valid:
                 log.info("estimates valid: %s", self.describe_inputs(now))
             else:
                 self.limited.warning("invalid", now, "estimates invalid: %s",
                                      self.describe_inputs(now))
-            self._was_valid = pub.valid
+            self._was_valid = valid
         if self.ticks % self.status_every == 0:
             st = self.status(now)
-            if self.encoder is not None:
-                frames.extend(self.encoder.status_payloads(st))
+            if self.status_pages is not None:
+                self.status_pages.seal_into(st, out)
             if self.auto_clear_bus_event:
                 self.status_delivered()
         self.ticks += 1
-        return frames
 
     def describe_inputs(self, now: float) -> str:
         parts = []
