@@ -28,7 +28,7 @@ from .canconfig import WHEELS
 from .codec import Mapping, Published, StatusValues, resolve
 from .config import Config
 from .decoding import Frame
-from .encoding import Frames, Payload
+from .encoding import Frames
 from .errors import ReplayError
 from .files import Foreign, LogStats, read_frames, read_log
 from .runtime import BACKWARD, Core, Sample, TickGrid
