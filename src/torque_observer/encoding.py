@@ -279,11 +279,6 @@ def hex_words(lo: int, hi: int, length: int) -> str:
     """``data.hex().upper()`` of the ``length`` (0-8) bytes of little-endian words ``lo``
     (bytes 0-3) and ``hi`` (bytes 4-7)."""
     h = HEX
-    if length == 8:
-        return (f"{h[lo & 0xFF]}{h[(lo >> 8) & 0xFF]}{h[(lo >> 16) & 0xFF]}{h[(lo >> 24) & 0xFF]}"
-                f"{h[hi & 0xFF]}{h[(hi >> 8) & 0xFF]}{h[(hi >> 16) & 0xFF]}{h[(hi >> 24) & 0xFF]}")
-    if length == 4:
-        return f"{h[lo & 0xFF]}{h[(lo >> 8) & 0xFF]}{h[(lo >> 16) & 0xFF]}{h[(lo >> 24) & 0xFF]}"
     return "".join([h[(lo >> (8 * k)) & 0xFF] if k < 4 else h[(hi >> (8 * (k - 4))) & 0xFF]
                     for k in range(length)])
 

@@ -715,14 +715,10 @@ class CandumpWriter(can.CanutilsLogWriter):
         return self._lines
 
     def on_message_received(self, msg: can.Message) -> None:
-        lines = self._lines
-        if lines is not None:  # its lines first, and the first stamp shared
-            lines.flush()
-            if self.last_timestamp is None:
-                self.last_timestamp = lines.first
+        self.flush_lines()  # its lines first, and the first stamp shared
         self._write(msg)
-        if lines is not None:
-            lines.first = self.last_timestamp
+        if self._lines is not None:
+            self._lines.first = self.last_timestamp
 
     def _write(self, msg: can.Message) -> None:
         first = self.last_timestamp
