@@ -1,12 +1,16 @@
-"""Scenario runs the aiding and brake-balance tests share: the simulated car with the overlays
-docs/results.md uses (docs/results/config/), through the replay path, cached per call."""
+"""What the aiding, brake-balance and static-load tests share: scenario runs of the simulated
+car with the overlays docs/results.md uses (docs/results/config/), through the replay path,
+cached per call, and the errors a configuration tree raises."""
 
 from __future__ import annotations
 
 from functools import cache
 from pathlib import Path
 
+import pytest
+
 from torque_observer.config import parse_config, read_yaml
+from torque_observer.errors import ConfigError
 from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
 
@@ -28,3 +32,10 @@ def run(scenario: str, *overlays: str):
 def pct(m) -> list[float]:
     """Each wheel's torque MAE, % of its peak."""
     return [w.torque_pct for w in m.wheels]
+
+
+def config_errors(tree) -> list[str]:
+    """The errors ``parse_config`` raises for ``tree``, as ``key.path: message`` lines."""
+    with pytest.raises(ConfigError) as err:
+        parse_config(tree, "test")
+    return [f"{k}: {m}" for k, m in err.value.errors]

@@ -11,9 +11,8 @@ import math
 
 import pytest
 
-from scenario_runs import CAR, OVERLAYS, pct, run
+from scenario_runs import CAR, OVERLAYS, config_errors, pct, run
 from torque_observer.config import load_config, parse_config, read_yaml, to_dict
-from torque_observer.errors import ConfigError
 from torque_observer.merge import merge
 from torque_observer.observer import Observer
 from torque_observer.sim.params import BrakeParams
@@ -87,21 +86,15 @@ def test_the_scales_hold_without_a_brake_signal():
     assert obs.state is not None and obs.state.split == math.inf
 
 
-def _errors(tree) -> list[str]:
-    with pytest.raises(ConfigError) as err:
-        parse_config(tree, "test")
-    return [f"{k}: {m}" for k, m in err.value.errors]
-
-
 def test_bad_balances_name_their_key():
     base = read_yaml(CAR)
     bad = {"front_share": 1.2, "sigma": -0.1, "max_decel": "high", "time": 0, "ratio": 2}
-    errors = _errors(merge(base, {"observer": {"brake_balance": bad}}))
+    errors = config_errors(merge(base, {"observer": {"brake_balance": bad}}))
     for key in ("front_share", "sigma", "max_decel", "time", "ratio"):
         assert any(e.startswith(f"observer.brake_balance.{key}:") for e in errors), errors
-    errors = _errors(merge(base, {"observer": {"brake_balance": {"sigma": 0.01}}}))
+    errors = config_errors(merge(base, {"observer": {"brake_balance": {"sigma": 0.01}}}))
     assert errors == ["observer.brake_balance.front_share: is required"]
-    errors = _errors(merge(base, {"observer": {"brake_balance": 0.7}}))
+    errors = config_errors(merge(base, {"observer": {"brake_balance": 0.7}}))
     assert errors == ["observer.brake_balance: must be a mapping, got float"]
 
 

@@ -11,9 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from scenario_runs import CAR, OVERLAYS, pct, run
+from scenario_runs import CAR, OVERLAYS, config_errors, pct, run
 from torque_observer.config import load_config, parse_config, read_yaml, to_dict
-from torque_observer.errors import ConfigError
 from torque_observer.merge import merge
 from torque_observer.model import G
 from torque_observer.observer.aided import AidState, aided_step, grade_force, start
@@ -134,21 +133,15 @@ def test_the_8_percent_stops_take_the_grade_from_the_start(scenario):
     assert max(pct(loads)) < 0.7 * max(pct(alone)), (pct(loads), pct(alone))
 
 
-def _errors(tree) -> list[str]:
-    with pytest.raises(ConfigError) as err:
-        parse_config(tree, "test")
-    return [f"{k}: {m}" for k, m in err.value.errors]
-
-
 def test_bad_static_loads_name_their_key():
     base = read_yaml(CAR)
     bad = {"front_share": 0.9, "sigma": -0.1, "transfer": "high", "transfer_sigma": 1, "h": 2}
-    errors = _errors(merge(base, {"observer": {"static_load": bad}}))
+    errors = config_errors(merge(base, {"observer": {"static_load": bad}}))
     for key in ("front_share", "sigma", "transfer", "transfer_sigma", "h"):
         assert any(e.startswith(f"observer.static_load.{key}:") for e in errors), errors
-    errors = _errors(merge(base, {"observer": {"static_load": {"sigma": 0.01}}}))
+    errors = config_errors(merge(base, {"observer": {"static_load": {"sigma": 0.01}}}))
     assert errors == ["observer.static_load.front_share: is required"]
-    errors = _errors(merge(base, {"observer": {"static_load": 0.6}}))
+    errors = config_errors(merge(base, {"observer": {"static_load": 0.6}}))
     assert errors == ["observer.static_load: must be a mapping, got float"]
 
 
