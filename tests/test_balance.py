@@ -30,14 +30,39 @@ def test_the_overlay_is_the_simulators_balance():
 def test_worn_front_tyres_braking_only_are_split_by_the_balance():
     """Worn front tyres (70 % friction) in a stop with no traction before it: the law's split
     puts 27 % of peak on the rears; with the brake balance known every wheel is within 3 %
-    (issue 12's worn-tyre target). The front's scale falls and the rear's rises: only their
-    ratio is observable, their common level stays where the law's speed put it."""
+    (issue 12's worn-tyre target). The balance moves the scales' ratio, the accelerometer's
+    witness their common level: the front's falls towards the tyres' friction."""
     _, before = run("worn-front-tires", "accelerometer")
     r, after = run("worn-front-tires", "accelerometer", "brake-balance")
     assert max(pct(before)) > 20.0  # the case is a real one
     assert max(pct(after)) <= 3.0, pct(after)
     front, rear = r.friction[-1]
-    assert front < 0.95 and rear > 1.05 and front / rear < 0.8
+    assert front < 0.8 and front / rear < 0.8
+
+
+@pytest.mark.slow
+def test_the_witness_learns_the_level_of_the_two_scales():
+    """Worn front tyres braking only, the issue's configuration with the accelerometer, the
+    friction scale and the calibrated balance: in braking only the scales' ratio is the
+    balance's; their common level, and with it the speed, is the accelerometer's witness's in
+    the stop's first second (docs/design.md s.7). Without it the scales ended at 0.88 and 1.50
+    (the rear at its bound) and the speed 0.37 m/s off; now the front is within 10 % of the
+    simulator's friction, the rear within 15 % of its, every wheel within 3 % of peak and the
+    speed within 0.2 m/s. Where the law is right (nominal braking) the level stays within 3 %
+    of 1."""
+    from torque_observer.sim import load_scenario
+
+    truth = load_scenario("worn-front-tires").vehicle.friction_scale
+    _, m = run("worn-front-tires", "accelerometer", "friction", "brake-balance-calibrated")
+    front, rear = m.friction_end
+    assert front == pytest.approx(truth[0], rel=0.1), (m.friction_end, truth)
+    assert rear == pytest.approx(truth[1], rel=0.15), (m.friction_end, truth)
+    assert max(pct(m)) <= 3.0, pct(m)
+    assert m.speed_max <= 0.2, m.speed_max
+    assert max(m.beyond_2sigma) <= 5.0 and max(m.sigma_ratio) <= 3.0
+    _, n = run("nominal-braking", "accelerometer", "friction", "brake-balance-calibrated")
+    for k in n.friction_end:
+        assert k == pytest.approx(1.0, abs=0.03), n.friction_end
 
 
 @pytest.mark.slow

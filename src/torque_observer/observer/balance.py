@@ -26,10 +26,10 @@ axle's torque beyond ``beta`` of the total, ``T_F - beta T``, moves between the 
 scales at the current speed: the front axle's law force by ``dF = (h / time) (beta T - T_F) /
 R0``, the rear's by ``-dF``, ``k += k dF / L`` with ``L`` each axle's law force (the driven
 axle's without the loop's bias), so the law's total at that speed, and with it the speed, does
-not move. The common level of the two scales is not observable in braking (s.7): with the
-accelerometer this keeps it where the speed put it; without it the speed comes from the law,
-and the level would follow the speed's drift at the brake onset (worn front tyres read 0.88
-and 1.50, the truth's 0.70 and 1.00), so the undriven axle's scale keeps it
+not move. The common level of the two scales is not observable from the split (s.7): with the
+accelerometer its witness gives it in the stop's first second (:func:`level`); without it the
+speed comes from the law, and the level would follow the speed's drift at the brake onset (worn
+front tyres read 0.88 and 1.50, the truth's 0.70 and 1.00), so the undriven axle's scale keeps it
 (:func:`level_axle`) and the driven one takes the whole move, the law's total and with it the
 speed following; at its bound both move. Bounded like the driven axle's scale
 (``friction_min``, ``friction_max``); it holds when the condition fails.
@@ -41,6 +41,7 @@ import math
 from typing import Final
 
 from ..model import G
+from .aided import AidState, _law
 from .params import Floats, Params
 from .state import State
 
@@ -140,3 +141,76 @@ def level_axle(p: Params) -> int:
     if d.n_driven == 4:
         return 1
     return 1 if d.driven[0] else 0
+
+
+
+#: The level's window: the witness's speed (the speed integrated from the accelerometer alone
+#: since the last speed reference, ``AidState.v_kin``) is taken for at most this long [s] after
+#: the reference (a brake onset); later its drift, not the law, is what the total misses.
+LEVEL_AGE: Final = 1.0
+#: The level's evidence is taken while the witness's own error in the law's total (the
+#: speed's drift since the reference through the law's slope, and the accelerometer's noise)
+#: is within this share of the total [-].
+LEVEL_ERROR: Final = 0.05
+#: Time constant [s] of the common level of the two scales.
+LEVEL_TIME: Final = 0.3
+#: The accelerometer's reading is the latest frame at the wheel-speed sample, so it is older
+#: than the wheel speeds by between 0 and one sample period, on average half of one (frames
+#: of equal period, unknown phase); so are the witness's speed and total: they are compared
+#: with the law at the surface speeds this share of a sample before the sample's [-].
+FRAME_AGE: Final = 0.5
+
+
+def level(
+    p: Params, a: AidState, ax: float, wr: Floats, wr_prev: Floats, fz: Floats, scale: Floats,
+    h: float,
+) -> Floats:
+    """The friction scales (front, rear) after one step of ``h`` [s] of their common level,
+    from the accelerometer's witness, with the aided filter ``a`` after this sample's step,
+    the accelerometer's reading ``ax`` [m/s^2], the surface speeds ``wr`` of this sample and
+    ``wr_prev`` of the previous one [m/s] and the loads ``fz`` [N]. The caller checks the
+    balance's :func:`holds` first: the balance keeps the two scales' ratio, this their level.
+
+    Observability condition (docs/design.md s.7, "The level of the two scales, from the
+    witness"), all of: no friction ceiling and no contradiction by the loads; the last speed
+    reference at most :data:`LEVEL_AGE` ago; the witness's speed ``a.v_kin`` above
+    ``min_speed`` with no wheel beyond ``max_slip`` at it; the witness's own error in the law's
+    total there (the speed's sigma since the reference, the grade's and offset's over the time
+    plus the reference's noise, through the law's slope; the accelerometer's noise) within
+    :data:`LEVEL_ERROR` of the total. Then the miss of the measured total ``M ax`` (less the
+    filter's offset within its bound) against the law's total at ``a.v_kin``, as a share of
+    the law's, beyond that error, moves both scales by the same factor with :data:`LEVEL_TIME`.
+    Bounded like the balance's scales; they hold when the condition fails."""
+    m = p.vehicle
+    ap = p.aid
+    v = a.v_kin
+    av = v if v >= 0.0 else -v
+    if a.held > LEVEL_AGE or a.cap != math.inf or a.doubt or a.contra or av <= ap.min_speed:
+        return scale
+    x = FRAME_AGE
+    wm: Floats = (x * wr_prev[0] + (1.0 - x) * wr[0], x * wr_prev[1] + (1.0 - x) * wr[1],
+                  x * wr_prev[2] + (1.0 - x) * wr[2], x * wr_prev[3] + (1.0 - x) * wr[3])
+    total, dtotal, _, top = _law(m, v, wm, fz, scale, a.cap)
+    force = -total if v >= 0.0 else total  # braking forces oppose the motion
+    if top >= ap.max_slip or force <= MIN_FORCE * m.mass * G:
+        return scale
+    c = 1.0 / (1.0 + m.pitch_gain)
+    off = a.off_l * c if a.loaded else a.off
+    off = -ap.offset_sigma if off < -ap.offset_sigma else (
+        ap.offset_sigma if off > ap.offset_sigma else off)
+    meas = m.mass * ((ax - ap.offset) * c - off) + m.drag_k * v * av
+    sv = math.sqrt(max(a.p_gg + 2.0 * a.p_gb + a.p_bb, 0.0)) * a.held + ap.reference_noise
+    err = ((dtotal if dtotal >= 0.0 else -dtotal) * sv + m.mass * ap.accel_noise) / force
+    if err > LEVEL_ERROR:
+        return scale
+    miss = meas / total - 1.0
+    miss = miss - err if miss > err else miss + err if miss < -err else 0.0
+    if miss == 0.0:
+        return scale
+    g = 1.0 + h / (LEVEL_TIME + h) * miss
+    lo, hi = p.drivetrain.friction_min, p.drivetrain.friction_max
+    k_front = scale[0] * g
+    k_rear = scale[1] * g
+    k_front = lo if k_front < lo else hi if k_front > hi else k_front
+    k_rear = lo if k_rear < lo else hi if k_rear > hi else k_rear
+    return (k_front, k_rear)

@@ -42,6 +42,7 @@ from .aided import (
 )
 from .balance import adapt as adapt_balance
 from .balance import holds as balance_holds
+from .balance import level as adapt_level
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
@@ -160,6 +161,11 @@ def step(
             # only the capped forces integrated; the filter's speed is the accelerometer's
             loop = LoopStep(aid.vx, loop.t_init, True, loop.corr, loop.loop, loop.scale,
                             loop.vref, loop.radius)
+    if aid is not None and ax is not None and split != math.inf:
+        # the balance held: the common level of its two scales from the accelerometer's
+        # witness, which also takes the previous sample's surface speeds
+        _, wp = _radii(m, loop.radius, s.omega, fz)
+        scale = adapt_level(p, aid, ax, wr4, tuple(wp), fz4, scale, h)
     share = loop.loop.bias / p.drivetrain.n_driven
     vx, forces, dfdvs = speed_step(
         m, s, h, loop, wr4, fz4, p.drivetrain.driven, share, scale, gam, cap
