@@ -148,6 +148,10 @@ def level_axle(p: Params) -> int:
 #: since the last speed reference, ``AidState.v_kin``) is taken for at most this long [s] after
 #: the reference (a brake onset); later its drift, not the law, is what the total misses.
 LEVEL_AGE: Final = 1.0
+#: ... and from this long after it [s]: past the brake's ramp (0.3 s from the onset on the
+#: simulated stops, ~20 m/s^3), where the accelerometer frame's age (:data:`FRAME_AGE`) times
+#: the jerk puts the measured total off the wheels' by a few %.
+LEVEL_START: Final = 0.35
 #: The level's evidence is taken while the witness's own error in the law's total (the
 #: speed's drift since the reference through the law's slope, and the accelerometer's noise)
 #: is within this share of the total [-].
@@ -173,7 +177,7 @@ def level(
 
     Observability condition (docs/design.md s.7, "The level of the two scales, from the
     witness"), all of: no friction ceiling and no contradiction by the loads; the last speed
-    reference at most :data:`LEVEL_AGE` ago; the witness's speed ``a.v_kin`` above
+    reference :data:`LEVEL_START` to :data:`LEVEL_AGE` ago; the witness's speed ``a.v_kin`` above
     ``min_speed`` with no wheel beyond ``max_slip`` at it; the witness's own error in the law's
     total there (the speed's sigma since the reference, the grade's and offset's over the time
     plus the reference's noise, through the law's slope; the accelerometer's noise) within
@@ -185,7 +189,8 @@ def level(
     ap = p.aid
     v = a.v_kin
     av = v if v >= 0.0 else -v
-    if a.held > LEVEL_AGE or a.cap != math.inf or a.doubt or a.contra or av <= ap.min_speed:
+    if (a.held < LEVEL_START or a.held > LEVEL_AGE or a.cap != math.inf or a.doubt or a.contra
+            or av <= ap.min_speed):
         return scale
     x = FRAME_AGE
     wm: Floats = (x * wr_prev[0] + (1.0 - x) * wr[0], x * wr_prev[1] + (1.0 - x) * wr[1],
