@@ -180,3 +180,44 @@ def test_compiled_and_pure_give_the_same_estimates_with_the_loads_offset():
         eb = b.update(s.t, s.omega, s.load, s.brake, s.ax)
         assert repr(tuple(ea)) == repr(tuple(eb)), s.t
     assert a.state is not None and a.state.aid is not None and a.state.aid.loaded
+
+
+def test_grade_settling_holds_the_bias_only_while_a_taken_grade_is_learnt():
+    """``grade_settling``: a grade beyond ``grade_band`` with the kinematics' sum still
+    uncertain (1 sigma beyond twice the band) holds the loop's bias; a flat road's wander, or a
+    grade the kinematics have settled, does not."""
+    from torque_observer.observer.aided import grade_settling
+
+    a = AidParams()
+    fresh = start(a, 20.0, 0.0)  # the start: the sum's prior, 0.6 m/s^2
+    assert grade_settling(a, fresh, 0.5) and grade_settling(a, fresh, -0.5)
+    assert not grade_settling(a, fresh, 0.5 * a.grade_band)
+    settled = drive(a, 0.08, 0.0, 2.0)[-1]
+    assert math.sqrt(settled.k_ss) < 2.0 * a.grade_band
+    assert not grade_settling(a, settled, 0.78)
+
+
+def _flat_twin(scenario: str, *overlays: str):
+    """The scenario on a level road (its seed, speed, driver and sensors unchanged) and its
+    metrics, with the named overlays on the car."""
+    from torque_observer.evaluate import compute_metrics, run_scenario
+
+    tree = read_yaml(CAR)
+    for name in overlays:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    r = run_scenario(scenario, parse_config(tree, str(CAR)), overrides={"grade": 0.0})
+    return compute_metrics(r)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
+def test_the_8_percent_stops_front_torques_near_their_flat_twins(scenario):
+    """With the level share the front wheels' mean torque MAE on the 8 % stops is within 1.25 x
+    the same stop's on a level road (measured 0.87 0.94 against 0.94 1.18 % up, 1.38 1.77
+    against 1.28 1.39 down): the loop's bias no longer takes the start's grade while it
+    arrives (docs/results.md, "The grade stops against their flat twins"); before, 1.49 1.51
+    and 1.74 2.06, 1.42 x either way."""
+    _, grade = run(scenario, "accelerometer", "static-load")
+    flat = _flat_twin(scenario, "accelerometer", "static-load")
+    g, f = pct(grade), pct(flat)
+    assert g[0] + g[1] < 1.25 * (f[0] + f[1]), (g, f)

@@ -616,6 +616,23 @@ def grade_force(a: AidParams, s: AidState) -> float:
     return gam - _bounded(gam, band) + s.off - _bounded(s.off, a.offset_sigma)
 
 
+def grade_settling(a: AidParams, s: AidState, gam: float) -> bool:
+    """The chassis row takes a grade ``gam`` [m/s^2] (:func:`grade_force`) beyond the flat
+    road's wander ``grade_band`` while the kinematics' sum of grade and offset is still being
+    learnt (its 1 sigma beyond :data:`CONFIRM_LEVEL` ``grade_band``): the start on a grade
+    (project; docs/design.md s.7, "The loop's bias while the grade is learnt").
+
+    The drivetrain loop's bias is the driven axle's force the chassis row misses, which on a
+    coasting car is the law's error *or* a grade the row does not take yet: the two are one
+    force. While this holds the row's grade is still moving towards the sum's, and what the
+    bias took of it is wrong once it has: the bias and its rate hold (the loop's speed
+    correction still runs) instead of integrating the grade's arrival and unwinding it."""
+    if -a.grade_band <= gam <= a.grade_band:
+        return False
+    lev = CONFIRM_LEVEL * a.grade_band
+    return s.k_ss > lev * lev
+
+
 def _load_grade(a: AidParams, s: AidState) -> bool:
     """The grade is the loads' (:func:`_load_offset`): measured beyond twice ``grade_band`` and
     its own 2 sigma with the offset split off by the loads. It needs no change since the start

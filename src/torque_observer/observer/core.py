@@ -37,6 +37,7 @@ from .aided import (
     aided_step,
     check_step,
     grade_force,
+    grade_settling,
     speed_rate,
     start,
 )
@@ -155,6 +156,17 @@ def step(
     if aid is not None:
         gam = grade_force(p.aid, aid)
         cap = aid.cap
+        if s.aid is not None and not loop.anchored and grade_settling(p.aid, aid, gam):
+            # the grade the chassis row takes is still arriving: the loop's bias would take
+            # its missing force as the driven axle's and give it back once it has (a
+            # transient of the driven torques); it holds, and so do the adaptations that
+            # learn from it (:func:`.aided.grade_settling`)
+            lp = loop.loop
+            if scale is loop.scale:
+                scale = s.scale
+            loop = LoopStep(loop.vx0, loop.t_init, False, loop.corr,
+                            LoopState(s.loop.bias, s.loop.bias_rate, lp.t_free, lp.t_ref),
+                            s.scale, loop.vref, s.radius)
         if cap != math.inf and _flat(s.dfdv):
             # every wheel was past the ceiling: none said anything of the speed, which was
             # only the capped forces integrated; the filter's speed is the accelerometer's
