@@ -78,6 +78,13 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance-calibrated.yaml -o $R/aiding/balance --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance-wrong.yaml -o $R/aiding/balance-wrong --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/brake-balance-calibrated.yaml -o $R/aiding/balance-noax --no-plots
+# the 8 % stops against their flat twins (docs/results.md "The grade stops against their flat twins")
+B="--no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml"
+for L in "" "--overlay $R/config/static-load.yaml"; do
+  N=$([ -n "$L" ] && echo loads || echo accel)
+  torque-observer evaluate $B $L uphill-stop downhill-stop -o build/twin/$N-grade --no-plots
+  torque-observer evaluate $B $L uphill-stop downhill-stop --scenario-overlay $R/config/flat-road.yaml -o build/twin/$N-flat --no-plots
+done
 #     nominal braking's error budget with the accelerometer, and the pitch gradient the stop shows
 { printf '# Nominal braking with the accelerometer: the error budget (2026-12-17)\n\n```sh\npython docs/results/nominal_budget.py --overlay docs/results/config/calibrated.yaml --overlay docs/results/config/tuning.yaml --overlay docs/results/config/accelerometer.yaml\n```\n\n'
   python $R/nominal_budget.py --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml; } > $R/profiles/nominal-braking-budget.md
