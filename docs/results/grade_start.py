@@ -51,9 +51,10 @@ def main(argv: list[str] | None = None) -> None:
     truth = traffic.truth
     tt = np.asarray(truth["time"], dtype=float)
     obs = Observer(cfg)
-    print(f"{a.scenario}{' (flat)' if a.flat else ''}, overlays accelerometer {' '.join(a.overlay)}")
-    print("| t [s] | filter grade g sin | filter offset | chassis row's grade | loads' offset known "
-          "| loop bias [N] | FL torque est / truth [N m] | speed error [m/s] |")
+    flat = " (flat)" if a.flat else ""
+    print(f"{a.scenario}{flat}, overlays accelerometer {' '.join(a.overlay)}")
+    print("| t [s] | filter grade g sin | filter offset | chassis row's grade | loads' offset "
+          "known | loop bias [N] | FL torque est / truth [N m] | speed error [m/s] |")
     print("|---|---|---|---|---|---|---|---|")
     step = max(1, round(a.every * cfg.observer.rate_hz))
     for k, s in enumerate(samples):
