@@ -195,6 +195,12 @@ def test_grade_settling_holds_the_bias_only_while_a_taken_grade_is_learnt():
     settled = drive(a, 0.08, 0.0, 2.0)[-1]
     assert math.sqrt(settled.k_ss) < 2.0 * a.grade_band
     assert not grade_settling(a, settled, 0.78)
+    # with the level share: held until the loads have measured the offset, then not
+    la = AidParams(static_share=SHARE, static_share_sigma=0.002, transfer=RATIO)
+    run_ = drive(la, 0.08, 0.1, 1.8, 0.1)
+    early = next(s for s in run_ if math.sqrt(s.k_ss) < 2.0 * la.grade_band)
+    assert not early.loaded and grade_settling(la, early, 0.78)
+    assert run_[-1].loaded and not grade_settling(la, run_[-1], 0.78)
 
 
 def _flat_twin(scenario: str, *overlays: str):
@@ -213,7 +219,7 @@ def _flat_twin(scenario: str, *overlays: str):
 @pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
 def test_the_8_percent_stops_front_torques_near_their_flat_twins(scenario):
     """With the level share the front wheels' mean torque MAE on the 8 % stops is within 1.25 x
-    the same stop's on a level road (measured 0.87 0.94 against 0.94 1.18 % up, 1.38 1.77
+    the same stop's on a level road (measured 0.78 0.86 against 0.94 1.18 % up, 1.32 1.70
     against 1.28 1.39 down): the loop's bias no longer takes the start's grade while it
     arrives (docs/results.md, "The grade stops against their flat twins"); before, 1.49 1.51
     and 1.74 2.06, 1.42 x either way."""

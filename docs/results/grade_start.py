@@ -38,6 +38,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("scenario")
     ap.add_argument("--overlay", action="append", default=[], help="docs/results/config name")
     ap.add_argument("--flat", action="store_true", help="the scenario on a level road")
+    ap.add_argument("--seed", type=int, default=None, help="the scenario's random seed")
     ap.add_argument("--until", type=float, default=1.2, help="last time printed [s]")
     ap.add_argument("--every", type=float, default=0.05, help="print period [s]")
     a = ap.parse_args(argv)
@@ -45,7 +46,10 @@ def main(argv: list[str] | None = None) -> None:
     for name in ["accelerometer", *a.overlay]:
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
     cfg = parse_config(tree, str(CAR))
-    traffic = generate(load_scenario(a.scenario, {"grade": 0.0} if a.flat else None))
+    over: dict[str, object] = {"grade": 0.0} if a.flat else {}
+    if a.seed is not None:
+        over["seed"] = a.seed
+    traffic = generate(load_scenario(a.scenario, over or None))
     samples: list = []
     run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
     truth = traffic.truth

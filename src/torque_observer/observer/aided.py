@@ -619,7 +619,9 @@ def grade_force(a: AidParams, s: AidState) -> float:
 def grade_settling(a: AidParams, s: AidState, gam: float) -> bool:
     """The chassis row takes a grade ``gam`` [m/s^2] (:func:`grade_force`) beyond the flat
     road's wander ``grade_band`` while the kinematics' sum of grade and offset is still being
-    learnt (its 1 sigma beyond :data:`CONFIRM_LEVEL` ``grade_band``): the start on a grade
+    learnt (its 1 sigma beyond :data:`CONFIRM_LEVEL` ``grade_band``) or, with the car's level
+    load share, before the loads have measured the offset (for at most ``LOAD_TIME + 2
+    LOAD_WINDOW`` after the filter's start: in traction they never do): the start on a grade
     (project; docs/design.md s.7, "The loop's bias while the grade is learnt").
 
     The drivetrain loop's bias is the driven axle's force the chassis row misses, which on a
@@ -629,6 +631,8 @@ def grade_settling(a: AidParams, s: AidState, gam: float) -> bool:
     correction still runs) instead of integrating the grade's arrival and unwinding it."""
     if -a.grade_band <= gam <= a.grade_band:
         return False
+    if a.loads and not s.loaded and s.t_ref - s.t0 < LOAD_TIME + 2.0 * LOAD_WINDOW:
+        return True
     lev = CONFIRM_LEVEL * a.grade_band
     return s.k_ss > lev * lev
 
