@@ -17,11 +17,13 @@ from __future__ import annotations
 from functools import cache
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from torque_observer.config import parse_config, read_yaml
 from torque_observer.evaluate import Metrics, compute_metrics, run_scenario
 from torque_observer.merge import merge
+from torque_observer.model import WHEELS
 
 pytestmark = pytest.mark.slow
 
@@ -141,3 +143,65 @@ def test_the_slope_tells_a_scale_error_from_a_grade():
     assert slope([(f, -0.4 * f) for f in forces]) == pytest.approx(0.4, rel=1e-6)
     assert slope([(f, -1000.0) for f in forces]) == pytest.approx(0.0, abs=1e-9)
     assert slope([(3000.0 + i % 3, -1200.0) for i in range(600)]) == 0.0
+
+
+@cache
+def observe(scenario: str):
+    """The car without the accelerometer through every replayed sample of ``scenario``: the
+    sample times, each update's dF/dvx per wheel, its published torques and sigmas, each
+    term's variance (:func:`~torque_observer.observer.confidence.confidence`'s ``parts``,
+    recomputed from the running values before the update), and the truth."""
+    from torque_observer.inject import generate
+    from torque_observer.observer import Observer
+    from torque_observer.observer.confidence import confidence
+    from torque_observer.observer.smoother import raw_torques
+    from torque_observer.replay import run_replay
+    from torque_observer.sim import load_scenario
+
+    cfg = parse_config(read_yaml(CAR), str(CAR))
+    traffic = generate(load_scenario(scenario))
+    samples: list = []
+    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    obs = Observer(cfg)
+    rows = []
+    for x in samples:
+        before = obs._conf
+        est = obs.update(x.t, x.omega, x.load, x.brake, x.ax)
+        if before is None or est.reset:
+            continue
+        parts: list[float] = []
+        _, sigma, _ = confidence(obs.params, obs.state, before, raw_torques(obs.params, obs.state),
+                                 est.torque, parts)
+        rows.append((x.t, obs.state.dfdv, est.torque, est.sigma, sigma, parts))
+    t = np.array([r[0] for r in rows])
+    return (t, np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+            np.array([r[3] for r in rows]), np.array([r[4] for r in rows]),
+            np.array([r[5] for r in rows]).reshape(len(rows), 2, -1), traffic.truth)
+
+
+def test_the_terms_add_up_to_the_sigma():
+    """The terms ``parts`` reports (docs/results/sigma_terms.py reads them) are the sigma's:
+    recomputed from the running values they give the published sigma, and their sum its
+    square, on every update of a stop."""
+    _, _, _, sigma, again, parts, _ = observe("nominal-braking")
+    assert np.array_equal(sigma, again)
+    assert np.allclose(parts.sum(axis=2), sigma ** 2, rtol=1e-9)
+    assert (parts[:, :, 2] > 0.0).any()  # (the grade term, once the reference is old)
+
+
+@pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
+def test_an_unseen_grade_spreads_over_the_wheels_as_their_slopes(scenario):
+    """The kinematics put an unseen grade's force on the wheels as their dF/dvx (a common
+    speed error moves each force by its slope), not a quarter each as the grade term assumes:
+    in the 8 % stops' sustained braking each wheel's mean torque error, as a share of the four,
+    is its share of the slopes to 0.02, and a rear's is under 0.15 (docs/design.md s.7,
+    "What sigma is made of")."""
+    t, dfdv, torque, _, _, _, truth = observe(scenario)
+    k = (t >= 2.5) & (t < 3.5)
+    true = np.column_stack([np.interp(t[k], truth["time"], truth[f"torque_{w}"])
+                            for w in WHEELS])
+    err = (torque[k] - true).mean(axis=0)
+    share = err / err.sum()
+    slope = (np.abs(dfdv[k]) / np.abs(dfdv[k]).sum(axis=1, keepdims=True)).mean(axis=0)
+    assert np.abs(share - slope).max() <= 0.02, (share, slope)
+    assert share[2:].max() < 0.15, share

@@ -69,6 +69,9 @@ from ..model import G
 from .params import Floats, Params, Vec4
 from .state import State
 
+#: The terms of the variance, in the order :func:`confidence` appends them to ``parts``:
+#: ``free`` is a free-rolling undriven axle's published mean square (then the others are 0).
+PARTS: Final = ("noise", "law", "grade", "lag", "witness", "held", "split", "free", "floor")
 #: Time constant [s] of the low-pass the noise is measured about, and of its mean square.
 NOISE_TIME: Final = 0.05
 RMS_TIME: Final = 0.5
@@ -136,11 +139,14 @@ def start(t: float, torque: Vec4, published: Vec4) -> ConfState:
 
 
 def confidence(
-    p: Params, s: State, c: ConfState, torque: Vec4, published: Vec4
+    p: Params, s: State, c: ConfState, torque: Vec4, published: Vec4,
+    parts: list[float] | None = None,
 ) -> tuple[ConfState, tuple[float, float], bool]:
     """The new running values, the 1-sigma torque uncertainty [N m] of one wheel of each axle
     (front, rear), and the mismatch flag, for state ``s`` with raw torques ``torque`` and the
-    torques the estimate reports, ``published``."""
+    torques the estimate reports, ``published``. With ``parts`` (a measurement's, not the
+    observer's), the variance [N^2 m^2] each term adds is appended to it, per axle
+    (front, rear) in the order of :data:`PARTS`."""
     h = s.t - c.t
     m = p.vehicle
     c_ = p.confidence
@@ -294,6 +300,10 @@ def confidence(
         if s.split != math.inf:
             e_wit = 0.5 * m.r0 * spread * math.sqrt(s.split * s.split + s_bal * s_bal)
         pub_ms = 0.0
+        at = 0  # (``parts`` only: where this axle's terms start)
+        if parts is not None:
+            at = len(parts)
+            parts.extend((var, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, c_.floor * c_.floor))
         for i in range(2 * axle, 2 * axle + 2):
             rl = m.r0  # (the loaded radius is within a few % of it)
             fx: float = f4[i]
@@ -317,6 +327,13 @@ def confidence(
             var += 0.5 * (e_law * e_law + e_grade * e_grade + e_lag * e_lag + e_wit * e_wit
                          + e_held * e_held + e_split * e_split)
             pub_ms += 0.5 * y * y
+            if parts is not None:
+                parts[at + 1] += 0.5 * e_law * e_law
+                parts[at + 2] += 0.5 * e_grade * e_grade
+                parts[at + 3] += 0.5 * e_lag * e_lag
+                parts[at + 4] += 0.5 * e_wit * e_wit
+                parts[at + 5] += 0.5 * e_held * e_held
+                parts[at + 6] += 0.5 * e_split * e_split
         fm: float = fm0[axle]
         if free and axle != driven_axle:
             # a known torque of 0: the published torques' own size is their error, taken at
@@ -324,6 +341,10 @@ def confidence(
             fm += a_low * (pub_ms - fm)
             var = pub_ms if pub_ms > fm else fm
             fm = var
+            if parts is not None:  # (it replaces the terms)
+                for j in range(7):
+                    parts[at + j] = 0.0
+                parts[at + 7] = var
         else:
             fm = var
         free_ms[axle] = fm
