@@ -41,7 +41,7 @@ import math
 from typing import Final
 
 from ..model import G
-from .aided import AidState, _law
+from .aided import AidState, _bounded, _law
 from .params import Floats, Params
 from .state import State
 
@@ -143,7 +143,6 @@ def level_axle(p: Params) -> int:
     return 1 if d.driven[0] else 0
 
 
-
 #: The level's window: the witness's speed (the speed integrated from the accelerometer alone
 #: since the last speed reference, ``AidState.v_kin``) is taken for at most this long [s] after
 #: the reference (a brake onset); later its drift, not the law, is what the total misses.
@@ -200,9 +199,7 @@ def level(
     if top >= ap.max_slip or force <= MIN_FORCE * m.mass * G:
         return scale
     c = 1.0 / (1.0 + m.pitch_gain)
-    off = a.off_l * c if a.loaded else a.off
-    off = -ap.offset_sigma if off < -ap.offset_sigma else (
-        ap.offset_sigma if off > ap.offset_sigma else off)
+    off = _bounded(a.off_l * c if a.loaded else a.off, ap.offset_sigma)
     meas = m.mass * ((ax - ap.offset) * c - off) + m.drag_k * v * av
     sv = math.sqrt(max(a.p_gg + 2.0 * a.p_gb + a.p_bb, 0.0)) * a.held + ap.reference_noise
     err = ((dtotal if dtotal >= 0.0 else -dtotal) * sv + m.mass * ap.accel_noise) / force
