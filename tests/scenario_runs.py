@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from torque_observer.config import parse_config, read_yaml
+from torque_observer.config import Config, parse_config, read_yaml
 from torque_observer.errors import ConfigError
 from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
@@ -20,12 +20,19 @@ OVERLAYS = REPO / "docs" / "results" / "config"
 
 
 @cache
-def run(scenario: str, *overlays: str):
-    """The scenario's run and its metrics with the named overlays merged onto the car."""
+def car(*overlays: str) -> Config:
+    """The simulated car's configuration with the named overlays merged onto it, in order."""
     tree = read_yaml(CAR)
     for name in overlays:
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    r = run_scenario(scenario, parse_config(tree, str(CAR)))
+    return parse_config(tree, str(CAR))
+
+
+@cache
+def run(scenario: str, *overlays: str, level: bool = False):
+    """The scenario's run and its metrics with the named overlays merged onto the car;
+    ``level``: the scenario on a level road (its seed, speed, driver and sensors unchanged)."""
+    r = run_scenario(scenario, car(*overlays), overrides={"grade": 0.0} if level else None)
     return r, compute_metrics(r)
 
 

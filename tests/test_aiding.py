@@ -13,7 +13,7 @@ from functools import cache
 import numpy as np
 import pytest
 
-from scenario_runs import CAR, OVERLAYS, pct, run
+from scenario_runs import CAR, OVERLAYS, car, pct, run
 from torque_observer.config import parse_config, read_yaml
 from torque_observer.evaluate import compute_metrics, run_scenario
 from torque_observer.merge import merge
@@ -177,17 +177,13 @@ def _observe(scenario, *overlays: str, fault=None):
     every sample, and the truth."""
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
-    tree = read_yaml(CAR)
-    for name in overlays:
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    cfg = parse_config(tree, str(CAR))
+    cfg = car(*overlays)
     sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
     traffic = generate(sc)
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     obs = Observer(cfg)
     t, est, cap = [], [], []
     for s in samples:
@@ -245,17 +241,13 @@ def _grades(scenario: str, *overlays: str):
     distance the simulated car travelled."""
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
-    tree = read_yaml(CAR)
-    for name in overlays:
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    cfg = parse_config(tree, str(CAR))
+    cfg = car(*overlays)
     sc = load_scenario(scenario)
     traffic = generate(sc)
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     obs = Observer(cfg)
     t = np.array([s.t for s in samples])
     est = np.array([obs.update(s.t, s.omega, s.load, s.brake, s.ax).grade for s in samples])
@@ -505,15 +497,12 @@ def _braking_evidence(scenario: str, onset: float):
     from torque_observer.inject import generate
     from torque_observer.model import burckhardt
     from torque_observer.observer import Observer
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
-    tree = merge(merge(read_yaml(CAR), read_yaml(OVERLAYS / "accelerometer.yaml")),
-                 read_yaml(OVERLAYS / "friction.yaml"))
-    cfg = parse_config(tree, str(CAR))
+    cfg = car("accelerometer", "friction")
     traffic = generate(load_scenario(scenario))
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     obs = Observer(cfg)
     scales = []
     for s in samples:

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from scenario_runs import car
 from torque_observer.config import parse_config, read_yaml
 from torque_observer.evaluate import Metrics, compute_metrics, run_scenario
 from torque_observer.merge import merge
@@ -155,13 +156,12 @@ def observe(scenario: str):
     from torque_observer.observer import Observer
     from torque_observer.observer.confidence import confidence
     from torque_observer.observer.smoother import raw_torques
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
-    cfg = parse_config(read_yaml(CAR), str(CAR))
+    cfg = car()
     traffic = generate(load_scenario(scenario))
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     obs = Observer(cfg)
     rows = []
     for x in samples:

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from scenario_runs import CAR, OVERLAYS, config_errors, pct, run
+from scenario_runs import CAR, OVERLAYS, car, config_errors, pct, run
 from torque_observer.config import load_config, parse_config, read_yaml, to_dict
 from torque_observer.merge import merge
 from torque_observer.model import G
@@ -98,16 +98,12 @@ def _grades(scenario: str, *overlays: str):
     ``g sin(grade)`` (a constant grade), the samples' times."""
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
-    tree = read_yaml(CAR)
-    for name in overlays:
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    cfg = parse_config(tree, str(CAR))
+    cfg = car(*overlays)
     sc = load_scenario(scenario)
-    samples: list = []
-    run_replay(cfg, generate(sc).messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, generate(sc).messages)
     obs = Observer(cfg)
     t = np.array([s.t for s in samples])
     est = np.array([obs.update(s.t, s.omega, s.load, s.brake, s.ax).grade for s in samples])
@@ -163,17 +159,12 @@ def test_compiled_and_pure_give_the_same_estimates_with_the_loads_offset():
     from torque_observer.compiled import load_pure
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
     pure = load_pure("observer.core")
-    tree = read_yaml(CAR)
-    for name in ("accelerometer", "static-load"):
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    cfg = parse_config(tree, str(CAR))
-    samples: list = []
-    run_replay(cfg, generate(load_scenario("uphill-stop")).messages, lambda _: None,
-               on_sample=samples.append)
+    cfg = car("accelerometer", "static-load")
+    samples = replay_samples(cfg, generate(load_scenario("uphill-stop")).messages)
     a, b = Observer(cfg), pure.Observer(cfg)
     for s in samples:
         ea = a.update(s.t, s.omega, s.load, s.brake, s.ax)
@@ -203,18 +194,6 @@ def test_grade_settling_holds_the_bias_only_while_a_taken_grade_is_learnt():
     assert run_[-1].loaded and not grade_settling(la, run_[-1], 0.78)
 
 
-def _flat_twin(scenario: str, *overlays: str):
-    """The scenario on a level road (its seed, speed, driver and sensors unchanged) and its
-    metrics, with the named overlays on the car."""
-    from torque_observer.evaluate import compute_metrics, run_scenario
-
-    tree = read_yaml(CAR)
-    for name in overlays:
-        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
-    r = run_scenario(scenario, parse_config(tree, str(CAR)), overrides={"grade": 0.0})
-    return compute_metrics(r)
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
 def test_the_8_percent_stops_front_torques_near_their_flat_twins(scenario):
@@ -224,6 +203,6 @@ def test_the_8_percent_stops_front_torques_near_their_flat_twins(scenario):
     arrives (docs/results.md, "The grade stops against their flat twins"); before, 1.49 1.51
     and 1.74 2.06, 1.42 x either way."""
     _, grade = run(scenario, "accelerometer", "static-load")
-    flat = _flat_twin(scenario, "accelerometer", "static-load")
+    _, flat = run(scenario, "accelerometer", "static-load", level=True)
     g, f = pct(grade), pct(flat)
     assert g[0] + g[1] < 1.25 * (f[0] + f[1]), (g, f)

@@ -64,7 +64,7 @@ def split(scenario: str, smoothing: float | None = None) -> None:
     time constant instead of the configured)."""
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
-    from torque_observer.replay import run_replay
+    from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
     cfg = config("accelerometer", "friction", "brake-balance-calibrated")
@@ -74,8 +74,7 @@ def split(scenario: str, smoothing: float | None = None) -> None:
             tree = merge(tree, read_yaml(OVER / f"{name}.yaml"))
         cfg = parse_config(merge(tree, {"observer": {"smoothing": smoothing}}), str(CAR))
     traffic = generate(load_scenario(scenario))
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     obs = Observer(cfg)
     rows = []
     for smp in samples:

@@ -25,7 +25,7 @@ from torque_observer.inject import generate
 from torque_observer.merge import merge
 from torque_observer.observer import Observer
 from torque_observer.observer.aided import grade_force
-from torque_observer.replay import run_replay
+from torque_observer.replay import replay_samples
 from torque_observer.sim import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
@@ -50,8 +50,7 @@ def main(argv: list[str] | None = None) -> None:
     if a.seed is not None:
         over["seed"] = a.seed
     traffic = generate(load_scenario(a.scenario, over or None))
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     truth = traffic.truth
     tt = np.asarray(truth["time"], dtype=float)
     obs = Observer(cfg)

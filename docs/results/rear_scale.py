@@ -40,7 +40,7 @@ from torque_observer.inject import generate
 from torque_observer.merge import merge
 from torque_observer.model import burckhardt
 from torque_observer.observer import Observer
-from torque_observer.replay import run_replay
+from torque_observer.replay import replay_samples
 from torque_observer.sim import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
@@ -66,8 +66,7 @@ def observe(scenario: str, overlays: tuple[str, ...]) -> dict[str, np.ndarray]:
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
     cfg = parse_config(tree, str(CAR))
     traffic = generate(load_scenario(scenario))
-    samples: list = []
-    run_replay(cfg, traffic.messages, lambda _: None, on_sample=samples.append)
+    samples = replay_samples(cfg, traffic.messages)
     obs = Observer(cfg)
     torque, scale, v_kin, v_aid = [], [], [], []
     for s in samples:

@@ -213,6 +213,15 @@ def run_replay(
     return res
 
 
+def replay_samples(cfg: Config, messages: Iterable[can.Message | Frame | Foreign]) -> list[Sample]:
+    """The wheel-speed samples the observer is fed when ``messages`` are replayed with ``cfg``
+    (:func:`run_replay`'s ``on_sample``; its output frames dropped): what the analysis scripts
+    and tests feed an :class:`~torque_observer.observer.Observer` to read its state."""
+    samples: list[Sample] = []
+    run_replay(cfg, messages, lambda _: None, on_sample=samples.append)
+    return samples
+
+
 def replay_ids(mapping: Mapping) -> tuple[frozenset[tuple[int, bool]], frozenset[int]]:
     """The ``(arbitration_id, is_extended_id)`` pairs a replay reads whole, and the estimate IDs.
 
