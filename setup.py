@@ -89,6 +89,7 @@ class BuildPyWithData(build_py):
 def ext_modules() -> list:
     if os.environ.get("TORQUE_OBSERVER_PURE", "") not in ("", "0"):
         _warn("TORQUE_OBSERVER_PURE is set")
+        _remove_stale_extensions()
         return []
     try:
         from mypyc.build import mypycify
@@ -103,6 +104,7 @@ def ext_modules() -> list:
         )
     except BaseException as e:  # mypyc reports type errors with SystemExit
         _warn(f"mypyc could not translate {COMPILED} ({type(e).__name__}: {e})")
+        _remove_stale_extensions()  # else the last build's extensions run, older than the source
         return []
 
 

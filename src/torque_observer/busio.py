@@ -14,6 +14,13 @@ call per frame). Errors are python-can's:
 :class:`can.CanOperationError` with the ``errno`` as ``error_code``; a full transmit queue is
 ``ENOBUFS`` or ``EAGAIN`` instead of python-can's errno-less "Transmit buffer full".
 
+On the lean path the socket's receive queue is asked for :data:`RX_BUFFER` bytes
+(``SO_RCVBUFFORCE`` where the process may, else ``SO_RCVBUF``, which the kernel caps at
+``net.core.rmem_max``), and the kernel's count of the frames it dropped because that queue was
+full comes with every frame (``SO_RXQ_OVFL``): :attr:`FrameIO.dropped`. A frame the kernel drops
+never reaches the daemon, so without that count a lost wheel-speed frame would look like the
+sender's fault (an alive-counter jump).
+
 The frame layouts are Linux's ``struct can_frame`` (16 bytes: ``can_id``, ``len``, pad, res,
 ``len8_dlc``, 8 data bytes) and ``struct canfd_frame`` (72 bytes: ``can_id``, ``len``,
 ``flags``, two reserved bytes, 64 data bytes), from ``linux/can.h``.
@@ -21,6 +28,7 @@ The frame layouts are Linux's ``struct can_frame`` (16 bytes: ``can_id``, ``len`
 
 from __future__ import annotations
 
+import contextlib
 import select
 import socket
 import struct
@@ -37,10 +45,17 @@ CANFD_FDF = 0x04
 CAN_MTU = 16
 CANFD_MTU = 72
 SO_TIMESTAMPNS = 35  #: also SCM_TIMESTAMPNS (asm-generic/socket.h)
+SO_RXQ_OVFL = 40  #: the socket's dropped-frame count as a control message (asm-generic/socket.h)
+SO_RCVBUFFORCE = 33  #: SO_RCVBUF beyond net.core.rmem_max, with CAP_NET_ADMIN
+#: [bytes] the receive queue the lean path asks for: the kernel doubles it for its own
+#: bookkeeping and charges each CAN frame ~0.8 kB, so ~2500 frames, over a second of a 2000
+#: frames/s flood on an input ID (docs/daemon.md, "Flood on SocketCAN")
+RX_BUFFER = 1 << 20
 
 _HEADER = struct.Struct("=IBBBB")  # can_id, len, flags (FD) / pad, res0, res1 (len8_dlc)
 _TIMESPEC = struct.Struct("@ll")
-_ANCILLARY = socket.CMSG_SPACE(_TIMESPEC.size)
+_DROPS = struct.Struct("@I")
+_ANCILLARY = socket.CMSG_SPACE(_TIMESPEC.size) + socket.CMSG_SPACE(_DROPS.size)
 _FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
 
 
@@ -89,6 +104,29 @@ def _stamp(ancillary: list[tuple[int, int, bytes]]) -> float:
     return 0.0  # no kernel stamp: the core's time checks treat it as python-can's default
 
 
+def _drops(ancillary: list[tuple[int, int, bytes]]) -> int:
+    """The kernel's count of frames this socket's full receive queue dropped (``SO_RXQ_OVFL``:
+    a running total since the socket opened; absent, -1)."""
+    for level, kind, data in ancillary:
+        if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(data) >= _DROPS.size:
+            return int(_DROPS.unpack_from(data)[0])
+    return -1
+
+
+def _grow_receive_queue(sock: socket.socket, size: int) -> int:
+    """Ask for a ``size``-byte receive queue (forced where permitted); the size the kernel
+    gave [bytes], as ``SO_RCVBUF`` reads it (twice the request, or twice rmem_max)."""
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, SO_RCVBUFFORCE, size)
+    except OSError:  # no CAP_NET_ADMIN (the hardened service): capped at net.core.rmem_max
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, size)
+    try:
+        return int(sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF))
+    except OSError:
+        return 0
+
+
 class FrameIO:
     """``send(msg)`` and ``recv(timeout)`` with :class:`can.BusABC`'s meaning, lean on SocketCAN.
 
@@ -106,6 +144,14 @@ class FrameIO:
         )
         self._sock: Any = sock if self.lean else None
         self._channel = str(getattr(bus, "channel", "")) or None
+        #: frames the kernel dropped from the full receive queue since the socket opened (the
+        #: latest count a frame carried; 0 until one does, always 0 off the lean path)
+        self.dropped = 0
+        self.receive_queue = 0  #: [bytes] the receive queue's size (0: not known)
+        if isinstance(sock, socket.socket) and self.lean:
+            self.receive_queue = _grow_receive_queue(sock, RX_BUFFER)
+            with contextlib.suppress(OSError):
+                sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
 
     def send(self, msg: can.Message) -> None:
         if not self.lean:
@@ -138,4 +184,8 @@ class FrameIO:
             return None
         except OSError as err:
             raise can.CanOperationError(f"Error receiving: {err.strerror}", err.errno) from err
+        if len(ancillary) > 1 or (ancillary and ancillary[0][1] == SO_RXQ_OVFL):
+            drops = _drops(ancillary)
+            if drops > self.dropped:
+                self.dropped = drops
         return unpack_frame(frame, _stamp(ancillary), flags, self._channel)

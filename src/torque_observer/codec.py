@@ -734,7 +734,7 @@ COUNTERS16: tuple[str, ...] = (
     "resets", "overruns", "clock_jumps", "grid_anchors",
     *(f"rejects[{i}]" for i in range(len(Reject))), "grid_backlog",
     "time_invalid", "time_backward", "time_future", "zero_stamps", "time_resets", "frame_faults",
-    "estimates_beyond",
+    "estimates_beyond", "rx_overflows",
 )
 
 
@@ -771,6 +771,9 @@ class StatusValues:
     #: ticks whose estimate, not degraded, was beyond the car's physics
     #: (plausibility.estimate_beyond), so invalid; not in the ObserverStatus frame
     estimates_beyond: int = 0
+    #: frames the kernel dropped from the daemon's full receive queue (SocketCAN's
+    #: SO_RXQ_OVFL; busio.FrameIO.dropped), never seen by the daemon
+    rx_overflows: int = 0
     cycle_mismatch: bool = False  #: an input's measured cycle is > 20 % off the configured one
     rejects: tuple[int, ...] = (0,) * len(Reject)  #: plausibility rejects, in Reject order
     speeds_fault: bool = False  #: the wheel-speed input is faulted now (qualified)

@@ -617,7 +617,8 @@ class Core:
                 f"{self.describe_inputs(now)}; drops {drops}, foreign frames {s.unknown_ids}, "
                 f"rejects {sum(s.rejects)}"
                 f"{f' ({by_reason})' if by_reason else ''}{memory}, error frames "
-                f"{s.error_frames}, tx drops {s.tx_drops}, overruns {overruns}, resets "
+                f"{s.error_frames}, tx drops {s.tx_drops}, kernel rx drops {s.rx_overflows}, "
+                f"overruns {overruns}, resets "
                 f"{s.resets}, clock jumps {s.clock_jumps}, grid anchors {s.grid_anchors}, "
                 f"estimates beyond physics {s.estimates_beyond}")
 
@@ -750,6 +751,18 @@ class Runtime:
         if frame.arbitration_id == self._status_id:
             self.core.status_delivered()
 
+    def _overflowed(self, now: float) -> None:
+        """The kernel dropped frames from the full receive queue since the last tick: counted
+        (ObserverStatus page 3, ``RxOverflows``) and said; the inputs they belonged to miss
+        those samples (their alive counters jump, their ages grow)."""
+        stats = self.core.stats
+        new = self.io.dropped - stats.rx_overflows
+        stats.rx_overflows = self.io.dropped
+        self.limited.warning("rxq", now, "the kernel dropped %d received frames (%d in all): "
+                             "the receive queue of %d bytes was full; raise net.core.rmem_max "
+                             "or give the daemon CAP_NET_ADMIN", new, stats.rx_overflows,
+                             self.io.receive_queue)
+
     def _take(self, msg: can.Message) -> None:
         """One frame into the core, timed by the arrival clock and the wall clock's offset from
         it (so its own stamp says how old it is); nothing a frame holds may end the loop."""
@@ -807,6 +820,8 @@ class Runtime:
             self._drain(now / 1e9)
             t = clock() / 1e9
             core.stats.overruns = self.overruns
+            if self.io.dropped != core.stats.rx_overflows:
+                self._overflowed(t)
             frames = core.tick(t)
             if self.send_enabled:
                 for frame in frames:
@@ -817,7 +832,9 @@ class Runtime:
             if not self.ready:
                 self.ready = True
                 self.notifier.ready(core.status_line(t, self.overruns))
-                log.info("running at %g Hz on %s", core.cfg.observer.rate_hz, self.channel)
+                log.info("running at %g Hz on %s%s", core.cfg.observer.rate_hz, self.channel,
+                         f" (receive queue {self.io.receive_queue} bytes)"
+                         if self.io.receive_queue else "")
             if wd_interval is not None and after >= next_wd:
                 self.notifier.watchdog()
                 next_wd = after + int(wd_interval * 1e9)

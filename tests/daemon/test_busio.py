@@ -6,6 +6,7 @@ and the socket calls, on a datagram socket pair standing in for the CAN socket.
 
 from __future__ import annotations
 
+import os
 import socket
 import struct
 
@@ -15,7 +16,16 @@ from can.interfaces.socketcan.socketcan import build_can_frame, dissect_can_fram
 from hypothesis import given
 from hypothesis import strategies as st
 
-from torque_observer.busio import SO_TIMESTAMPNS, FrameIO, _stamp, pack_frame, unpack_frame
+from torque_observer.busio import (
+    RX_BUFFER,
+    SO_RXQ_OVFL,
+    SO_TIMESTAMPNS,
+    FrameIO,
+    _drops,
+    _stamp,
+    pack_frame,
+    unpack_frame,
+)
 
 FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
 
@@ -89,6 +99,29 @@ def pair():
     yield a, b
     a.close()
     b.close()
+
+
+def test_the_kernels_drop_count_is_read_from_its_control_message() -> None:
+    count = struct.pack("@I", 1234)
+    ts = struct.pack("@ll", 5, 0)
+    assert _drops([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts), (socket.SOL_SOCKET, SO_RXQ_OVFL,
+                                                             count)]) == 1234
+    assert _drops([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts)]) == -1  # no count: none known
+    assert _drops([(socket.SOL_SOCKET + 1, SO_RXQ_OVFL, count)]) == -1  # another level
+
+
+def test_the_lean_path_grows_its_receive_queue_and_asks_for_the_drop_count(pair) -> None:
+    mine, _ = pair
+    before = mine.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+    io = FrameIO(SocketcanBus(mine))
+    assert io.dropped == 0
+    assert mine.getsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL) == 1
+    # the kernel reports twice what was granted; forced (root) it is twice RX_BUFFER, else
+    # capped by net.core.rmem_max, never below what the socket had
+    assert io.receive_queue == mine.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+    assert io.receive_queue >= before
+    if os.geteuid() == 0:
+        assert io.receive_queue == 2 * RX_BUFFER
 
 
 def test_lean_send_and_receive_on_a_datagram_socket(pair) -> None:

@@ -206,3 +206,35 @@ def test_tick_grid_stays_on_its_phase_and_counts_missed_deadlines():
     grid.start(5.0)  # re-anchored (replay: a log that steps back), in float seconds
     grid.advance()
     assert grid.due == 5.0 + 10
+
+
+def test_frames_the_kernel_dropped_are_counted_said_and_on_page_3(cfg, db, inputs, caplog):
+    """SocketCAN's SO_RXQ_OVFL count (busio.FrameIO.dropped) reaches the status: the 16-bit
+    counter RxOverflows on page 3, the STATUS= line, and one warning naming the queue."""
+    from torque_observer.codec import COUNTERS16
+
+    clock = FakeClock()
+    t0 = clock.s
+
+    def overflow(core, t):
+        if core.ticks == 30:
+            rt.io.dropped = 7  # what the next frame's control message would carry
+
+    rt, bus, _ = make(cfg, clock, traffic(inputs, t0, 2.0), on_tick=overflow)
+    with caplog.at_level("WARNING", logger="torque_observer"):
+        rt.run(duration=2.0)
+    assert rt.core.stats.rx_overflows == 7
+    assert "kernel rx drops 7" in rt.core.status_line(clock.s)
+    said = [r.getMessage() for r in caplog.records if "receive queue" in r.getMessage()]
+    assert len(said) == 1 and "dropped 7 received frames" in said[0], said
+    index = COUNTERS16.index("rx_overflows")
+    values = set()
+    for _, m in bus.sent:
+        if m.arbitration_id != 0x203:
+            continue
+        d = db.decode_message(0x203, bytes(m.data), decode_choices=False)
+        if d["StatusPage"] == 3:
+            for side in "AB":
+                if d[f"CounterId{side}"] == index:
+                    values.add(int(d[f"CounterValue{side}"]))
+    assert values == {0, 7} or values == {7}, values  # before and after the drop

@@ -346,7 +346,8 @@ FLOOD_S = 7.0
 #: each as python-can Messages, >= 20 MB; the daemon's own working set moves by a few pages
 RSS_GROWTH_KB = 2048
 #: ObserverStatus page 3's 16-bit counters (codec.COUNTERS16: the CounterId value table)
-COUNTER_IDS = {"unknown_ids": 1, "dlc_errors": 2, "range_errors": 3, "e2e_errors": 4}
+COUNTER_IDS = {"unknown_ids": 1, "dlc_errors": 2, "range_errors": 3, "e2e_errors": 4,
+               "rx_overflows": 27}
 
 
 def counter16(db, frames: list[Frame], index: int) -> int:
@@ -440,7 +441,7 @@ def test_flood_keeps_the_rate_with_flat_memory_and_every_frame_counted(
         on_bus = tx_packets() - tx0
         out, _ = inj.communicate(timeout=120)
         assert inj.returncode == 0, f"inject exited {inj.returncode}:\n{out}"
-        time.sleep(2.0)  # page 3 carries all its counters in 1.3 s
+        time.sleep(2.0)  # page 3 carries all its counters in 1.4 s
         rss.append((time.time(), rss_kb(pid)))
         assert session.daemon.alive(), session.daemon.log()
     finally:
@@ -474,6 +475,13 @@ def test_flood_keeps_the_rate_with_flat_memory_and_every_frame_counted(
     assert figures["estimate_frames_per_s"] >= RATE_SHARE * 100.0, figures
     assert max(r for _, r in rss) - base <= RSS_GROWTH_KB, figures
     assert on_bus >= sum(counts.values()), figures  # the flood was on the bus
+    # exact accounting presupposes that the kernel delivered every frame to the daemon: one it
+    # dropped from the full receive queue is a WheelSpeeds frame missing (the next real one
+    # jumps its alive counter) or a flood frame never seen; counted by the daemon itself
+    if deltas["rx_overflows"]:
+        pytest.fail(f"PRECONDITION not met, so this is not a counting result: the kernel "
+                    f"dropped {deltas['rx_overflows']} frames from the daemon's full receive "
+                    f"queue ({figures})", pytrace=False)
     assert deltas["e2e_errors"] == counts["input"], figures
     assert deltas["unknown_ids"] == deltas["dlc_errors"] == deltas["range_errors"] == 0, figures
 
