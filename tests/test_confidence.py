@@ -50,6 +50,51 @@ def test_sigma_is_within_3x_of_the_error_and_covers_it(scenario):
     assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
 
 
+#: issue 12's runs that take the braking split from a term of its own (docs/results.md "Issue
+#: 12's targets"): the accelerometer's witness (`lock`), the car's brake balance with it
+#: (`balance`) and without it (`balance-noax`)
+SEEN = {
+    "lock": ("calibrated", "tuning", "accelerometer", "friction"),
+    "balance": ("calibrated", "tuning", "accelerometer", "friction", "brake-balance-calibrated"),
+    "balance-noax": ("calibrated", "tuning", "brake-balance-calibrated"),
+}
+
+
+@pytest.mark.parametrize(("scenario", "run"), [
+    ("wet-road", "lock"), ("wet-road", "balance"), ("wet-road", "balance-noax"),
+    ("nominal-braking", "balance-noax")])
+def test_where_the_split_is_seen_sigma_is_within_2_7x_of_the_error(scenario, run):
+    """Where sigma was 2.74-3.00 x its RMS error (a flat road, the law right or off on both
+    axles alike): the noise term held a brake ramp's lag for its 0.5 s, the witness took a
+    miss on one axle as that axle's own error where the kinematics leave the other's share of
+    it, and without the accelerometer the grade term was a 3 % road on every wheel alike
+    (docs/design.md s.7, "Sigma with a margin"). Per axle at most 5 % beyond 2 sigma, and RMS
+    sigma within 2.7 x the RMS error."""
+    m = metrics(scenario, *SEEN[run])
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 2.7 for r in m.sigma_ratio), m.sigma_ratio
+
+
+def test_with_the_accelerometer_a_grade_being_learnt_is_covered():
+    """The 8 % downhill stop with the accelerometer (its offset uncalibrated), over four seeds:
+    in the first 1.5 s the kinematics' sum of grade and offset is split at the offset's bound,
+    the chassis row misses the rest, and the fronts read 35-50 N m off (15.8 % of the front's
+    errors beyond 2 sigma there over six seeds before, 3.5 % after). The part of the sum the
+    row does not take, all of it a grade as the 2-sigma case, covers them."""
+    tree = read_yaml(CAR)
+    for name in ("calibrated", "tuning", "accelerometer"):
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    beyond = []
+    for seed in (7, 21, 31, 41):
+        r = run_scenario("downhill-stop", cfg, overrides={"seed": seed})
+        k = r.valid & (r.t <= 1.5)
+        err = np.abs(r.torque - r.ref_torque)[k][:, :2]
+        beyond.append(err > 2.0 * r.sigma[k][:, :1])
+    share = 100.0 * float(np.mean(np.concatenate(beyond)))
+    assert share <= 5.0, share
+
+
 def test_without_the_accelerometer_the_rear_is_not_the_fronts_scale():
     """Without the accelerometer the front's learnt scale no longer makes the undriven rear's
     sigma: on worn front tyres the rear's law is right (sigma was 7x its error); on the wet mixed

@@ -4,7 +4,11 @@ Not in the seed. One wheel's torque is ``T = Iw domega/dt + Rl Fx + M_rr``; its 
 from these sources, taken as independent (docs/design.md s.7):
 
 * **noise** of the estimate itself (the wheel-speed noise through the high gain): the running
-  RMS of the raw torque about its own low-pass, per axle;
+  RMS of the raw torque about its own low-pass, per axle; where the braking split has a term
+  of its own (the accelerometer's witness, or the car's brake balance), about that low-pass
+  plus its lag behind a ramp (``NOISE_TIME`` times its low-passed rate), which is the ramp's
+  and not noise (where nothing sees the split the raw measure stays: docs/design.md s.7,
+  "Sigma with a margin");
 * **the tyre law**, ``Rl |Fx| s_law`` with ``s_law`` the law's relative error: ``law_error``
   (a calibrated law away from its fitted slips), plus the evidence that the law is off where it
   cannot be adapted: the share of the driven axle's force the loop's bias still explains
@@ -15,26 +19,36 @@ from these sources, taken as independent (docs/design.md s.7):
   the accelerometer the share of the law's forces it contradicts at the speed integrated from
   it alone (:func:`.aided._witness`: in braking, where nothing else says which axle is off;
   with the car's brake balance known and its condition holding, :mod:`.balance`, the torques'
-  front share off the balance and the balance's own uncertainty instead, since it says).
+  front share off the balance and the balance's own uncertainty instead, since it says). The
+  witness's miss, all on one axle's law, is not all that axle's torque error: the kinematics
+  move the speed until the law's total is the measured one, which leaves on each axle the
+  other axle's ``dF/dvx`` share of it (the larger of the two taken).
   Not the driven axle's adapted scale on the undriven axle: worn driven tyres (the undriven
   axle right) and a wet road (off too) move it alike, so it says nothing of that axle;
 * **the grade** the chassis row may get wrong, ``Rl M sigma_g / 4``: with the accelerometer the
-  filter's own grade uncertainty plus what its offset leaves (``offset_sigma``); without it,
+  filter's own grade uncertainty plus what its offset leaves (``offset_sigma``), and the part
+  of the kinematics' sum of grade and offset the row does not take (:func:`.aided.grade_force`:
+  an offset or a grade, half of it 1 sigma, spread by ``dF/dvx``); without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
-  bias holds the grade only while it has one);
+  bias holds the grade only while it has one); without it and with the brake balance, the
+  grade's change since that reference over the distance driven (:data:`GRADE_CHANGE`, up to
+  ``grade_error``), spread over the wheels by their ``dF/dvx`` as the kinematics spread a
+  missed total;
 * **the bias held** without the accelerometer: the loop's bias at the last speed reference
   [N] (up to :data:`HELD_GRADE` of the car's weight) is an unseen grade or the driven axle's
   law error, not told apart; the bias decays in the braking, its cause does not, and the
   kinematics put a grade's force on the axles as they brake: each wheel takes
-  ``Rl |B_ref| |Fx| / sum|Fx|``, ramped in over ``reference_age`` like the grade term. (The
+  ``Rl |B_ref| |Fx| / sum|Fx|``, ramped in over ``reference_age`` like the grade term, or
+  faster: what the loop's bias has let go of it is on the axles at once. (The
   wheel loads tell the tyres' total force, but only against the static front share: docs/design.md
   s.7, "Without the accelerometer: the bias held, and what the loads cannot tell".)
 * **lag** of the high-gain observer behind a changing torque, ``|dT/dt| 2 / theta``, with the
   published torque's rate (the raw torque's change from step to step is mostly the wheel-speed
-  noise, ``theta h ~ 1``, which the noise term counts already); without the accelerometer, for
-  :data:`ONSET_TIME` after the brake comes on, the undriven axle's rate is at least the driven
-  axle's (times :data:`ONSET_SHARE` for an undriven rear): the pedal acts on both, and a slow
-  ramp reaches the undriven estimate late;
+  noise, ``theta h ~ 1``, which the noise term counts already); where the split is seen, plus
+  the output smoother's (its time constant times the rate, up to its band); without the
+  accelerometer, for :data:`ONSET_TIME` after the brake comes on, the undriven axle's rate is
+  at least the driven axle's (times :data:`ONSET_SHARE` for an undriven rear): the pedal acts
+  on both, and a slow ramp reaches the undriven estimate late;
 * **the driven law's scale error** on the undriven axle in braking, without the accelerometer:
   the slope of the loop's bias against the driven axle's force while the loop ran
   (:func:`_slope`), times the driven axle's force, spread as the held bias
@@ -66,6 +80,7 @@ import math
 from typing import Final, final
 
 from ..model import G
+from .aided import grade_force
 from .params import Floats, Params, Vec4
 from .state import State
 
@@ -94,6 +109,11 @@ ONSET_SHARE: Final = 0.5
 #: since: the seed's worn fronts are 30 % off, a wet road under the dry law 12-14 %, the
 #: calibrated law in first gear's traction 18 % (docs/design.md s.7).
 TRACTION_PRIOR: Final = 0.2
+#: Without the accelerometer, with the brake balance: how fast a road's grade may change with the
+#: distance driven [1/m], 1 sigma: 1 % per 20 m, a vertical curve of a road built for ~70 km/h.
+#: The loop's bias holds the grade seen at the last speed reference; the grade term is then the
+#: change since, ``G GRADE_CHANGE d`` over the distance ``d`` since it, up to ``grade_error``.
+GRADE_CHANGE: Final = 0.0005
 
 
 @final
@@ -106,7 +126,7 @@ class ConfState:
         self, t: float, low: Floats, ms: tuple[float, float], last: Floats,
         free_ms: tuple[float, float] = (0.0, 0.0), held: float = 0.0,
         fit: Floats = (0.0, 0.0, 0.0, 0.0, 0.0), weight: float = 1.0,
-        ref_force: float = 0.0,
+        ref_force: float = 0.0, rate: Floats = (0.0, 0.0, 0.0, 0.0), dist: float = 0.0,
     ) -> None:
         self.t = t
         self.low = low  #: low-passed raw torque [N m]
@@ -129,6 +149,11 @@ class ConfState:
         #: without the accelerometer: the driven axle's law force [N] at the last speed
         #: reference, held until the next: what the bias was seen against
         self.ref_force = ref_force
+        #: the low-passed rate [N m/s] of the low-passed raw torque (its lag behind a ramp is
+        #: ``NOISE_TIME`` times it: taken off the noise where the split is seen)
+        self.rate = rate
+        #: without the accelerometer: the distance [m] driven since the last speed reference
+        self.dist = dist
 
 
 def start(t: float, torque: Vec4, published: Vec4) -> ConfState:
@@ -156,18 +181,34 @@ def confidence(
     x4: Floats = torque
     low0: Floats = c.low
     last4: Floats = c.last
+    rate0: Floats = c.rate
+    # the braking split has a term of its own (the accelerometer's witness, or the brake
+    # balance's): then the noise term is the noise only, and the lag term the smoother's lag
+    # too; where nothing sees the split, the raw measure (with a ramp's lag in it) stays
+    seen = s.aid is not None or p.balance.active
     low = [0.0, 0.0, 0.0, 0.0]
+    rate = [0.0, 0.0, 0.0, 0.0]
     dev0 = 0.0  # per axle: front, rear
     dev1 = 0.0
     for i in range(4):
         lo: float = low0[i]
         x: float = x4[i]
-        lo += a_low * (x - lo)
+        ro: float = rate0[i]
+        step = a_low * (x - lo)
+        lo += step
         low[i] = lo
+        dx = x - lo
+        if h > 0.0:
+            # the low-pass's own rate, low-passed: a ramp's lag behind it is NOISE_TIME times
+            # that, which is the ramp's and not noise
+            ro += a_low * (step / h - ro)
+        rate[i] = ro
+        if seen:
+            dx -= NOISE_TIME * ro
         if i < 2:
-            dev0 += 0.5 * (x - lo) * (x - lo)
+            dev0 += 0.5 * dx * dx
         else:
-            dev1 += 0.5 * (x - lo) * (x - lo)
+            dev1 += 0.5 * dx * dx
     ms0: float = c.ms[0]
     ms1: float = c.ms[1]
     ms = (ms0 + a_ms * (dev0 - ms0), ms1 + a_ms * (dev1 - ms1))
@@ -232,6 +273,17 @@ def confidence(
     mismatch = (moved > c_.mismatch_share or share > c_.mismatch_share
                 or witness > c_.mismatch_share or cap != math.inf or doubt)
     sg = _grade_sigma(p, s)
+    # without the accelerometer: the distance since the last speed reference; with the brake
+    # balance, the grade term is the grade's change over it (the held bias has the grade seen)
+    dist = c.dist
+    if s.aid is None:
+        if s.t - s.loop.t_ref <= 0.0:
+            dist = 0.0
+        else:
+            dist += (s.vx if s.vx >= 0.0 else -s.vx) * h
+        if p.balance.active:
+            gc = G * GRADE_CHANGE * dist
+            sg = gc if gc < sg else sg
     spread = 0.0
     for i in range(4):
         fi: float = f4[i]
@@ -249,6 +301,12 @@ def confidence(
             held = (bl if bl >= 0.0 else -bl) if (bl if bl >= 0.0 else -bl) < top else top
         else:
             ramp = ref_age / c_.reference_age if ref_age < c_.reference_age else 1.0
+            if held > 0.0:
+                # what the loop's bias has let go of the held one the kinematics put on the
+                # axles at once (the bias decays with bias_decay, quicker than the ramp)
+                bn = s.loop.bias if s.loop.bias >= 0.0 else -s.loop.bias
+                gone = 1.0 - bn / held if bn < held else 0.0
+                ramp = gone if gone > ramp else ramp
             held_f = held * ramp / spread if spread > 0.0 else 0.0
     # without the accelerometer, the law's scale error on the driven axle: the slope of the
     # loop's bias against the axle's total force while the loop runs (a grade's or a radius's
@@ -262,6 +320,33 @@ def confidence(
             fit = _fit(fit, h, law + s.loop.bias, s.loop.bias)
         slope = _slope(fit, d.friction_force * m.mass * G)
     lag = 2.0 / p.theta
+    # the smoother's lag behind a ramp (its time constant times the rate, up to its band)
+    tau_s = p.smoother.time_constant if seen else 0.0
+    band_s = p.smoother.band
+    # a missed total force the kinematics put on the wheels by their dF/dvx (the speed shifts
+    # until the law's total makes it up): the grade's without the accelerometer, with the
+    # balance; the witness's miss on one axle shows on both as the other's share of it
+    dv4: Floats = s.dfdv
+    gf = 0.0
+    gr = 0.0
+    for i in range(4):
+        g_i: float = dv4[i]
+        g_i = g_i if g_i >= 0.0 else -g_i
+        if i < 2:
+            gf += g_i
+        else:
+            gr += g_i
+    gsum = gf + gr
+    by_dfdv = s.aid is None and p.balance.active and gsum > 0.0
+    # with the accelerometer: the part of the kinematics' sum of grade and offset that the
+    # chassis row does not take (within the flat road's band and the offset's bound,
+    # :func:`.aided.grade_force`) is an offset or a grade, not told apart: all of it a grade,
+    # a total the row misses and the kinematics put on the wheels by their dF/dvx, is the
+    # 2-sigma case (the start on a grade, while it is learnt)
+    untaken = 0.0
+    if s.aid is not None and gsum > 0.0:
+        un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
+        untaken = 0.5 * (un if un >= 0.0 else -un)
     pub: Floats = published
     # the driven axle's published rate, for the undriven axle at a brake onset (the pedal
     # acts on both axles; a slow ramp at low speed reaches the undriven estimate late)
@@ -297,6 +382,10 @@ def confidence(
         # while the brake balance holds (:mod:`.balance`) the split is known, to the
         # torques' share off it now and the balance's own uncertainty, half per wheel
         e_wit = m.r0 * witness * spread * 0.25
+        if gsum > 0.0:
+            # the miss on one axle's law: the kinematics move the speed until the law's total
+            # is the measured one, leaving on each axle the other axle's dF/dvx share of it
+            e_wit *= (gf if gf > gr else gr) / gsum
         if s.split != math.inf:
             e_wit = 0.5 * m.r0 * spread * math.sqrt(s.split * s.split + s_bal * s_bal)
         pub_ms = 0.0
@@ -311,9 +400,19 @@ def confidence(
             last: float = last4[i]
             e_law = rl * s_law * fx
             e_grade = rl * m.mass * sg * 0.25
+            if by_dfdv:
+                g_w: float = dv4[i]
+                e_grade = rl * m.mass * sg * (g_w if g_w >= 0.0 else -g_w) / gsum
+            if untaken > 0.0:
+                g_u: float = dv4[i]
+                e_un = rl * m.mass * untaken * (g_u if g_u >= 0.0 else -g_u) / gsum
+                e_grade = math.sqrt(e_grade * e_grade + e_un * e_un)
             # the published torque's rate: the raw torque's step to step change is mostly the
             # wheel-speed noise (theta h ~ 1), which the noise term counts already
-            e_lag = lag * ((y - last) / h if h > 0.0 else 0.0)
+            r_pub = (y - last) / h if h > 0.0 else 0.0
+            r_pub = r_pub if r_pub >= 0.0 else -r_pub
+            lag_s = tau_s * r_pub
+            e_lag = lag * r_pub + (lag_s if lag_s < band_s else band_s)
             e_held = rl * held_f * (fx if fx >= 0.0 else -fx)
             if split_known:
                 # (its law part the balance splits right: only its grade's share stays)
@@ -350,7 +449,7 @@ def confidence(
         free_ms[axle] = fm
         out[axle] = math.sqrt(var + c_.floor * c_.floor)
     new = ConfState(s.t, tuple(low), ms, pub, (free_ms[0], free_ms[1]), held, fit,
-                    weight, ref_force)
+                    weight, ref_force, tuple(rate), dist)
     return new, (out[0], out[1]), mismatch
 
 
