@@ -194,6 +194,52 @@ def test_grade_settling_holds_the_bias_only_while_a_taken_grade_is_learnt():
     assert run_[-1].loaded and not grade_settling(la, run_[-1], 0.78)
 
 
+def _start(scenario: str, *overlays: str, seed: int | None = None, until: float = 1.0):
+    """The first ``until`` seconds of ``scenario`` through the observer: per sample its time
+    [s], the loop's bias [N] and its last reference's time [s], whether the estimate is valid,
+    and the front wheels' torque error against the simulator's truth [N m]."""
+    from torque_observer.inject import generate
+    from torque_observer.observer import Observer
+    from torque_observer.replay import replay_samples
+    from torque_observer.sim import load_scenario
+
+    cfg = car(*overlays)
+    traffic = generate(load_scenario(scenario, None if seed is None else {"seed": seed}))
+    tt = np.asarray(traffic.truth["time"], dtype=float)
+    truth = [np.asarray(traffic.truth[f"torque_{w}"], dtype=float) for w in ("FL", "FR")]
+    obs = Observer(cfg)
+    out = []
+    for s in replay_samples(cfg, traffic.messages):
+        if s.t > until:
+            break
+        est = obs.update(s.t, s.omega, s.load, s.brake, s.ax)
+        st = obs.state
+        assert st is not None
+        err = max(abs(est.torque[i] - float(np.interp(s.t, tt, truth[i]))) for i in (0, 1))
+        out.append((s.t, st.loop.bias, st.loop.t_ref, not est.degraded, err))
+    return out
+
+
+def _first_reference(*overlays: str) -> tuple[float, float, float]:
+    """The downhill stop's first sample where the loop takes a speed reference: its time [s],
+    the loop's bias [N] before and after it."""
+    run_ = _start("downhill-stop", *overlays, until=0.5)
+    k = next(k for k, r in enumerate(run_) if r[2] == r[0])
+    return run_[k][0], run_[k - 1][1], run_[k][1]
+
+
+def test_the_first_reference_goes_into_the_speed_only_with_the_accelerometer():
+    """The loop's first speed reference after a cold start on the 8 % downhill: its error is
+    the chassis row's open-loop drift since the start (the grade not yet taken), not a force the
+    law misses. With the accelerometer the bias and its rate take nothing of it (before: +204 N
+    in one sample, the grade hold not yet on); without it the loop is the seed's, unchanged,
+    and takes it (docs/design.md s.7, "The loop's bias while the grade is learnt")."""
+    t, before, after = _first_reference("accelerometer")
+    assert 0.1 <= t < 0.2 and before == 0.0 and after == 0.0
+    t_plain, _, plain = _first_reference()
+    assert t_plain == pytest.approx(t) and plain > 100.0
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
 def test_the_8_percent_stops_front_torques_near_their_flat_twins(scenario):

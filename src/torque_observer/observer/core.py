@@ -157,11 +157,17 @@ def step(
     if aid is not None:
         gam = grade_force(p.aid, aid)
         cap = aid.cap
-        if s.aid is not None and not loop.anchored and grade_settling(p.aid, aid, gam):
-            # the grade the chassis row takes is still arriving: the loop's bias would take
-            # its missing force as the driven axle's and give it back once it has (a
-            # transient of the driven torques); it holds, and so do the adaptations that
-            # learn from it (:func:`.aided.grade_settling`)
+        # the loop's first speed reference: its error is the chassis row's open-loop drift
+        # since the start (a grade it does not take yet, the law's error), not a force the
+        # law misses now, so it goes into the speed correction only
+        first = loop.loop.t_ref == t and s.loop.t_ref == -math.inf
+        if not loop.anchored and (first or (s.aid is not None
+                                            and grade_settling(p.aid, aid, gam))):
+            # or the grade the chassis row takes is still arriving: the loop's bias would
+            # take its missing force as the driven axle's and give it back once it has (a
+            # transient of the driven torques). Either way the bias and its rate hold, and so
+            # do the adaptations that learn from them (:func:`.aided.grade_settling`;
+            # docs/design.md s.7, "The loop's bias while the grade is learnt")
             lp = loop.loop
             if scale is loop.scale:
                 scale = s.scale
