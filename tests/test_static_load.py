@@ -240,6 +240,21 @@ def test_the_first_reference_goes_into_the_speed_only_with_the_accelerometer():
     assert t_plain == pytest.approx(t) and plain > 100.0
 
 
+def test_a_cold_start_on_a_grade_within_the_offsets_bound_reads_the_fronts_right():
+    """Seed 8's uphill stop with the level share: the offset (-0.17 m/s^2) leaves the start's
+    sum (0.6) near the offset's bound, so for the first references the chassis row takes ~0 of
+    the 0.78 m/s^2 grade and the grade hold does not see one; the loop's bias took -700 N
+    there (before; -520 with the first reference alone), ~100 N m of phantom braking on each
+    front wheel, held until the loads spoke at 0.6 s, while the estimate was valid from 0.21 s.
+    While the kinematics' sum is still at its prior the bias holds: the fronts' error stays
+    within 40 N m of the truth over the valid samples of the first 0.9 s (measured 30)."""
+    run_ = _start("uphill-stop", "accelerometer", "static-load", seed=8, until=0.9)
+    valid = [r for r in run_ if r[3]]
+    assert len(valid) > 50 and valid[0][0] < 0.3
+    assert max(r[4] for r in valid) < 40.0
+    assert max(abs(r[1]) for r in valid if r[0] < 0.55) < 100.0
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
 def test_the_8_percent_stops_front_torques_near_their_flat_twins(scenario):

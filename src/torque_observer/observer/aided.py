@@ -142,6 +142,11 @@ CLEAR_TIME: Final = 5.0
 #: A grade is confirmed when the filter's grade and the kinematics' own change of the sum
 #: since the start both pass this many ``grade_band`` (same sign) ... (:func:`grade_force`)
 CONFIRM_LEVEL: Final = 2.0
+#: The kinematics' sum of grade and offset is still at its prior while its 1 sigma is above
+#: this share of ``grade_prior`` (the first ~4 references of a start: 0.57, 0.57, 0.56, 0.55
+#: m/s^2 of a 0.6 prior on the 8 % stops, then 0.54): the references have not yet said what
+#: the grade is (:func:`sum_at_prior`).
+PRIOR_LEVEL: Final = 0.9
 #: ... on reference samples for this long [s]: on a flat road the sum leaves twice the band for
 #: at most 0.6 s (pitch transients at gear shifts and brake releases; docs/design.md s.7) ...
 CONFIRM_TIME: Final = 0.75
@@ -634,6 +639,21 @@ def grade_settling(a: AidParams, s: AidState, gam: float) -> bool:
     if a.loads and not s.loaded and s.t_ref - s.t0 < LOAD_TIME + 2.0 * LOAD_WINDOW:
         return True
     lev = CONFIRM_LEVEL * a.grade_band
+    return s.k_ss > lev * lev
+
+
+def sum_at_prior(a: AidParams, s: AidState) -> bool:
+    """The kinematics' sum of grade and offset still at its prior: its 1 sigma beyond
+    :data:`PRIOR_LEVEL` ``grade_prior`` (project; docs/design.md s.7, "The loop's bias while the
+    grade is learnt").
+
+    In the first references of a start the sum has not yet moved from its prior's zero, so
+    the grade the chassis row takes is ~0 (within ``grade_band`` or the offset's bound) even on
+    a steep grade: :func:`grade_settling` does not see one, and the drivetrain loop's bias
+    would take the whole grade as a braking force of the driven axle in those few samples
+    (-500 N, 75 N m on each front wheel, on the 8 % uphill stop of seed 8), then hold it while
+    the grade arrives. While this holds the loop's speed correction runs alone."""
+    lev = PRIOR_LEVEL * a.grade_prior
     return s.k_ss > lev * lev
 
 

@@ -40,6 +40,7 @@ from .aided import (
     grade_settling,
     speed_rate,
     start,
+    sum_at_prior,
 )
 from .balance import adapt as adapt_balance
 from .balance import holds as balance_holds
@@ -157,17 +158,19 @@ def step(
     if aid is not None:
         gam = grade_force(p.aid, aid)
         cap = aid.cap
-        # the loop's first speed reference: its error is the chassis row's open-loop drift
+        # the loop's first speed reference, and those while the kinematics' sum of grade and
+        # offset is still at its prior: their error is the chassis row's open-loop drift
         # since the start (a grade it does not take yet, the law's error), not a force the
         # law misses now, so it goes into the speed correction only
-        first = loop.loop.t_ref == t and s.loop.t_ref == -math.inf
+        first = loop.loop.t_ref == t and (s.loop.t_ref == -math.inf or sum_at_prior(p.aid, aid))
         if not loop.anchored and (first or (s.aid is not None
                                             and grade_settling(p.aid, aid, gam))):
             # or the grade the chassis row takes is still arriving: the loop's bias would
             # take its missing force as the driven axle's and give it back once it has (a
             # transient of the driven torques). Either way the bias and its rate hold, and so
-            # do the adaptations that learn from them (:func:`.aided.grade_settling`;
-            # docs/design.md s.7, "The loop's bias while the grade is learnt")
+            # do the adaptations that learn from them (:func:`.aided.grade_settling`,
+            # :func:`.aided.sum_at_prior`; docs/design.md s.7, "The loop's bias while the
+            # grade is learnt")
             lp = loop.loop
             if scale is loop.scale:
                 scale = s.scale
