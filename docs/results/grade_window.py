@@ -4,6 +4,7 @@ docs/results.md "The loop's first references: into the speed only".
     python docs/results/grade_window.py window uphill-stop --seed 8
     python docs/results/grade_window.py onset
     python docs/results/grade_window.py sum downhill-stop [--flat]
+    python docs/results/grade_window.py rears uphill-stop [--flat]
 
 The car is ``config/simulated-car.yaml`` with docs/results/config/ ``calibrated``, ``tuning``,
 ``accelerometer`` and ``static-load`` (the level share) merged; each wheel-speed sample of the
@@ -18,12 +19,14 @@ grade the chassis row holds at the brake onset, against the truth's
 ``specific_force - dvx/dt``. ``sum``: the mean over 0.6-1.0 s
 (coasting, the loads' offset known) of the filter's sum, grade and offset, against the truth's
 ``ax / (1 + pitch gain) - dvx/dt`` and the sensor's offset ``(ax - specific_force) / (1 + pitch
-gain)``.
+gain)``. ``rears``: per window of the run, the rear wheels' mean and mean absolute torque
+error [N m] over the valid samples, the chassis row's speed error [m/s] and RL's true torque.
 """
 
 from __future__ import annotations
 
 import argparse
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -105,9 +108,28 @@ def mean_sum(scenario: str, flat: bool) -> None:
           f"{m[1]:+.3f}, offset {m[2]:+.3f}; truth sum {m[3]:+.3f}, sensor offset {m[4]:+.3f}")
 
 
+def rears(scenario: str, flat: bool) -> None:
+    rows = []
+    for s, est, obs, at in _run(scenario, {"grade": 0.0} if flat else None):
+        if not est.degraded:
+            rows.append((s.t, est.torque[2] - at("torque_RL", s.t),
+                         est.torque[3] - at("torque_RR", s.t), obs.state.vx - at("vx", s.t),
+                         at("torque_RL", s.t)))
+    a = np.array(rows)
+    print(f"{scenario}{' (flat)' if flat else ''}: window | mean error RL RR | mean |error| "
+          "RL RR [N m] | speed error [m/s] | RL truth [N m]")
+    edges = (0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0)
+    for t0, t1 in pairwise(edges):
+        m = (a[:, 0] >= t0) & (a[:, 0] < t1)
+        if m.any():
+            print(f"{t0:.1f}-{t1:.1f} s | {a[m, 1].mean():+.1f} {a[m, 2].mean():+.1f} | "
+                  f"{np.abs(a[m, 1]).mean():.1f} {np.abs(a[m, 2]).mean():.1f} | "
+                  f"{a[m, 3].mean():+.4f} | {a[m, 4].mean():+.1f}")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("window", "onset", "sum"))
+    ap.add_argument("what", choices=("window", "onset", "sum", "rears"))
     ap.add_argument("scenario", nargs="?", default="uphill-stop")
     ap.add_argument("--seed", type=int, default=None)
     ap.add_argument("--flat", action="store_true", help="the scenario on a level road")
@@ -116,8 +138,10 @@ def main(argv: list[str] | None = None) -> None:
         window(a.scenario, a.seed)
     elif a.what == "onset":
         onset()
-    else:
+    elif a.what == "sum":
         mean_sum(a.scenario, a.flat)
+    else:
+        rears(a.scenario, a.flat)
 
 
 if __name__ == "__main__":
