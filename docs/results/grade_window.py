@@ -5,6 +5,7 @@ docs/results.md "The loop's first references: into the speed only".
     python docs/results/grade_window.py onset
     python docs/results/grade_window.py sum downhill-stop [--flat]
     python docs/results/grade_window.py rears uphill-stop [--flat]
+    python docs/results/grade_window.py refs uphill-stop [--flat]
 
 The car is ``config/simulated-car.yaml`` with docs/results/config/ ``calibrated``, ``tuning``,
 ``accelerometer`` and ``static-load`` (the level share) merged; each wheel-speed sample of the
@@ -21,6 +22,9 @@ grade the chassis row holds at the brake onset, against the truth's
 ``ax / (1 + pitch gain) - dvx/dt`` and the sensor's offset ``(ax - specific_force) / (1 + pitch
 gain)``. ``rears``: per window of the run, the rear wheels' mean and mean absolute torque
 error [N m] over the valid samples, the chassis row's speed error [m/s] and RL's true torque.
+``refs``: over 0.3-1.0 s (coasting), the slope of the rear wheels' surface speed (the loop's
+and the filter's reference) less the truth's ``vx`` [m/s^2], and the same with the truth's
+rolling radii: what the references' drift adds to the kinematics' sum.
 """
 
 from __future__ import annotations
@@ -127,9 +131,25 @@ def rears(scenario: str, flat: bool) -> None:
                   f"{a[m, 3].mean():+.4f} | {a[m, 4].mean():+.1f}")
 
 
+def refs(scenario: str, flat: bool) -> None:
+    from torque_observer.observer.core import _radii
+
+    rows = []
+    for s, _, obs, at in _run(scenario, {"grade": 0.0} if flat else None):
+        if 0.3 <= s.t <= 1.0:
+            _, wr = _radii(obs.params.vehicle, obs.state.radius, tuple(s.omega), list(s.load))
+            r = 0.5 * (at("rolling_radius_RL", s.t) + at("rolling_radius_RR", s.t))
+            v = at("vx", s.t)
+            rows.append((s.t, 0.5 * (wr[2] + wr[3]) - v, 0.5 * (s.omega[2] + s.omega[3]) * r - v))
+    a = np.array(rows)
+    k = [float(np.polyfit(a[:, 0], a[:, i], 1)[0]) for i in (1, 2)]
+    print(f"{scenario}{' (flat)' if flat else ''}, 0.3-1.0 s: the rears' reference less vx "
+          f"drifts {k[0]:+.4f} m/s^2 ({k[1]:+.4f} with the true rolling radii)")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("window", "onset", "sum", "rears"))
+    ap.add_argument("what", choices=("window", "onset", "sum", "rears", "refs"))
     ap.add_argument("scenario", nargs="?", default="uphill-stop")
     ap.add_argument("--seed", type=int, default=None)
     ap.add_argument("--flat", action="store_true", help="the scenario on a level road")
@@ -140,8 +160,10 @@ def main(argv: list[str] | None = None) -> None:
         onset()
     elif a.what == "sum":
         mean_sum(a.scenario, a.flat)
-    else:
+    elif a.what == "rears":
         rears(a.scenario, a.flat)
+    else:
+        refs(a.scenario, a.flat)
 
 
 if __name__ == "__main__":
