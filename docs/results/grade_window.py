@@ -6,6 +6,7 @@ docs/results.md "The loop's first references: into the speed only".
     python docs/results/grade_window.py sum downhill-stop [--flat]
     python docs/results/grade_window.py rears uphill-stop [--flat]
     python docs/results/grade_window.py refs uphill-stop [--flat]
+    python docs/results/grade_window.py braking downhill-stop [--flat]
 
 The car is ``config/simulated-car.yaml`` with docs/results/config/ ``calibrated``, ``tuning``,
 ``accelerometer`` and ``static-load`` (the level share) merged; each wheel-speed sample of the
@@ -24,7 +25,8 @@ gain)``. ``rears``: per window of the run, the rear wheels' mean and mean absolu
 error [N m] over the valid samples, the chassis row's speed error [m/s] and RL's true torque.
 ``refs``: over 0.3-1.0 s (coasting), the slope of the rear wheels' surface speed (the loop's
 and the filter's reference) less the truth's ``vx`` [m/s^2], and the same with the truth's
-rolling radii: what the references' drift adds to the kinematics' sum.
+rolling radii: what the references' drift adds to the kinematics' sum. ``braking``: each
+wheel's mean torque error [N m] over the valid samples of 1.2-4.0 s (the braking).
 """
 
 from __future__ import annotations
@@ -147,9 +149,20 @@ def refs(scenario: str, flat: bool) -> None:
           f"drifts {k[0]:+.4f} m/s^2 ({k[1]:+.4f} with the true rolling radii)")
 
 
+def braking(scenario: str, flat: bool) -> None:
+    rows = []
+    for s, est, _, at in _run(scenario, {"grade": 0.0} if flat else None):
+        if 1.2 <= s.t <= 4.0 and not est.degraded:
+            rows.append([est.torque[i] - at(f"torque_{w}", s.t)
+                         for i, w in enumerate(("FL", "FR", "RL", "RR"))])
+    m = np.mean(np.array(rows), axis=0)
+    print(f"{scenario}{' (flat)' if flat else ''}, 1.2-4.0 s: mean torque error "
+          f"{' '.join(f'{x:+.1f}' for x in m)} N m")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("window", "onset", "sum", "rears", "refs"))
+    ap.add_argument("what", choices=("window", "onset", "sum", "rears", "refs", "braking"))
     ap.add_argument("scenario", nargs="?", default="uphill-stop")
     ap.add_argument("--seed", type=int, default=None)
     ap.add_argument("--flat", action="store_true", help="the scenario on a level road")
@@ -162,8 +175,10 @@ def main(argv: list[str] | None = None) -> None:
         mean_sum(a.scenario, a.flat)
     elif a.what == "rears":
         rears(a.scenario, a.flat)
-    else:
+    elif a.what == "refs":
         refs(a.scenario, a.flat)
+    else:
+        braking(a.scenario, a.flat)
 
 
 if __name__ == "__main__":
