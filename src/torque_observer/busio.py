@@ -96,21 +96,21 @@ def unpack_frame(frame: bytes, stamp: float, msg_flags: int = 0,
     )
 
 
-def _stamp(ancillary: list[tuple[int, int, bytes]]) -> float:
+def _control(ancillary: list[tuple[int, int, bytes]]) -> tuple[float, int]:
+    """What a received frame's control messages carry: the kernel's stamp [s] (0.0 without:
+    the core's time checks treat it as python-can's default) and the kernel's count of frames
+    this socket's full receive queue dropped (``SO_RXQ_OVFL``: a running total since the
+    socket opened; -1 without, the kernel sends it only once there was a drop)."""
+    stamp, drops = 0.0, -1
     for level, kind, data in ancillary:
-        if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS:
+        if level != socket.SOL_SOCKET:
+            continue
+        if kind == SO_TIMESTAMPNS:
             sec, nsec = _TIMESPEC.unpack_from(data)
-            return sec + nsec * 1e-9
-    return 0.0  # no kernel stamp: the core's time checks treat it as python-can's default
-
-
-def _drops(ancillary: list[tuple[int, int, bytes]]) -> int:
-    """The kernel's count of frames this socket's full receive queue dropped (``SO_RXQ_OVFL``:
-    a running total since the socket opened; absent, -1)."""
-    for level, kind, data in ancillary:
-        if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(data) >= _DROPS.size:
-            return int(_DROPS.unpack_from(data)[0])
-    return -1
+            stamp = sec + nsec * 1e-9
+        elif kind == SO_RXQ_OVFL and len(data) >= _DROPS.size:
+            drops = int(_DROPS.unpack_from(data)[0])
+    return stamp, drops
 
 
 def _grow_receive_queue(sock: socket.socket, size: int) -> int:
@@ -148,7 +148,7 @@ class FrameIO:
         #: latest count a frame carried; 0 until one does, always 0 off the lean path)
         self.dropped = 0
         self.receive_queue = 0  #: [bytes] the receive queue's size (0: not known)
-        if isinstance(sock, socket.socket) and self.lean:
+        if self.lean and isinstance(sock, socket.socket):  # (lean implies it; for the types)
             self.receive_queue = _grow_receive_queue(sock, RX_BUFFER)
             with contextlib.suppress(OSError):
                 sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
@@ -184,8 +184,7 @@ class FrameIO:
             return None
         except OSError as err:
             raise can.CanOperationError(f"Error receiving: {err.strerror}", err.errno) from err
-        if len(ancillary) > 1 or (ancillary and ancillary[0][1] == SO_RXQ_OVFL):
-            drops = _drops(ancillary)
-            if drops > self.dropped:
-                self.dropped = drops
-        return unpack_frame(frame, _stamp(ancillary), flags, self._channel)
+        stamp, drops = _control(ancillary)
+        if drops > self.dropped:
+            self.dropped = drops
+        return unpack_frame(frame, stamp, flags, self._channel)

@@ -21,8 +21,7 @@ from torque_observer.busio import (
     SO_RXQ_OVFL,
     SO_TIMESTAMPNS,
     FrameIO,
-    _drops,
-    _stamp,
+    _control,
     pack_frame,
     unpack_frame,
 )
@@ -75,10 +74,10 @@ def test_unpack_reads_what_python_can_reads(msg: can.Message, stamp: float, loca
 
 def test_the_kernel_stamp_is_read_from_its_control_message() -> None:
     ts = struct.pack("@ll", 1_765_000_000, 123_456_789)
-    assert _stamp([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts)]) == pytest.approx(
+    assert _control([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts)])[0] == pytest.approx(
         1_765_000_000.123456789, abs=1e-6)
-    assert _stamp([(socket.SOL_SOCKET, 29, ts)]) == 0.0  # not SO_TIMESTAMPNS
-    assert _stamp([]) == 0.0
+    assert _control([(socket.SOL_SOCKET, 29, ts)])[0] == 0.0  # not SO_TIMESTAMPNS
+    assert _control([]) == (0.0, -1)
 
 
 class SocketcanBus:  # the name the lean path recognises; one end of a datagram socket pair
@@ -104,10 +103,10 @@ def pair():
 def test_the_kernels_drop_count_is_read_from_its_control_message() -> None:
     count = struct.pack("@I", 1234)
     ts = struct.pack("@ll", 5, 0)
-    assert _drops([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts), (socket.SOL_SOCKET, SO_RXQ_OVFL,
-                                                             count)]) == 1234
-    assert _drops([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts)]) == -1  # no count: none known
-    assert _drops([(socket.SOL_SOCKET + 1, SO_RXQ_OVFL, count)]) == -1  # another level
+    assert _control([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts),
+                     (socket.SOL_SOCKET, SO_RXQ_OVFL, count)]) == (5.0, 1234)
+    assert _control([(socket.SOL_SOCKET, SO_TIMESTAMPNS, ts)])[1] == -1  # no count: none known
+    assert _control([(socket.SOL_SOCKET + 1, SO_RXQ_OVFL, count)])[1] == -1  # another level
 
 
 def test_the_lean_path_grows_its_receive_queue_and_asks_for_the_drop_count(pair) -> None:

@@ -152,7 +152,8 @@ class ConfState:
         #: the low-passed rate [N m/s] of the low-passed raw torque (its lag behind a ramp is
         #: ``NOISE_TIME`` times it: taken off the noise where the split is seen)
         self.rate = rate
-        #: without the accelerometer: the distance [m] driven since the last speed reference
+        #: without the accelerometer, with the brake balance: the distance [m] driven since the
+        #: last speed reference (the grade term's; 0 otherwise)
         self.dist = dist
 
 
@@ -276,14 +277,13 @@ def confidence(
     # without the accelerometer: the distance since the last speed reference; with the brake
     # balance, the grade term is the grade's change over it (the held bias has the grade seen)
     dist = c.dist
-    if s.aid is None:
+    if s.aid is None and p.balance.active:
         if s.t - s.loop.t_ref <= 0.0:
             dist = 0.0
         else:
             dist += (s.vx if s.vx >= 0.0 else -s.vx) * h
-        if p.balance.active:
-            gc = G * GRADE_CHANGE * dist
-            sg = gc if gc < sg else sg
+        gc = G * GRADE_CHANGE * dist
+        sg = gc if gc < sg else sg
     spread = 0.0
     for i in range(4):
         fi: float = f4[i]
