@@ -69,9 +69,14 @@ def _fill(mode: str) -> dict[str, int]:
         kept = []
         while (msg := io.recv(0.0)) is not None:
             kept.append(int.from_bytes(bytes(msg.data), "little"))
-        _send(tx, 1, first=SENT)
-        last = io.recv(2.0)
-        assert last is not None, "the frame after the drain never came"
+        _send(tx, 1, first=SENT)  # the marker: queued after the drain, it carries the count
+        while True:  # (a frame the guest delivered late comes before it: kept too)
+            msg = io.recv(2.0)
+            assert msg is not None, "the frame after the drain never came"
+            k = int.from_bytes(bytes(msg.data), "little")
+            if k == SENT:
+                break
+            kept.append(k)
         return {"rcvbuf_default": default, "rcvbuf": queue, "kept": len(kept),
                 "first_kept": kept[0] if kept else -1, "last_kept": kept[-1] if kept else -1,
                 "dropped_reported": io.dropped}
