@@ -350,6 +350,12 @@ COUNTER_IDS = {"unknown_ids": 1, "dlc_errors": 2, "range_errors": 3, "e2e_errors
                "rx_overflows": 27}
 
 
+def reported_after(db, frames: list[Frame], index: int, t: float) -> bool:
+    """Has page 3 carried counter ``index`` at or after ``t``?"""
+    return any(ft >= t and d["StatusPage"] == 3 and index in (d["CounterIdA"], d["CounterIdB"])
+               for ft, d in decode(db, frames, "ObserverStatus"))
+
+
 def counter16(db, frames: list[Frame], index: int) -> int:
     """The latest value of page 3's 16-bit counter ``index`` in ``frames``."""
     value = None
@@ -417,6 +423,16 @@ def test_flood_keeps_the_rate_with_flat_memory_and_every_frame_counted(
             time.sleep(0.5)
         assert injecting(), f"the injector never sent:\n{inj.communicate()[0]}"
         time.sleep(0.5)  # the daemon valid on the injector's frames
+        # the counters' baseline is their latest page-3 report before the flood, which comes
+        # every 1.4 s: it must postdate the injector's start, whose first frame may be
+        # refused once (a new sender starting on the counter the last one stood on is a
+        # repeated counter: one E2E error per input), not the flood's
+        settled = time.time()
+        deadline = time.monotonic() + 10.0
+        while not all(reported_after(db, since, i, settled)
+                      for since in [rec.frames(settled)] for i in COUNTER_IDS.values()):
+            assert time.monotonic() < deadline, "no ObserverStatus page 3 after the start"
+            time.sleep(0.2)
         # the session's recorder would spend the guest's one CPU on 20 k lines/s: paused (its
         # socket drops what it cannot queue), resumed after; nothing after this test reads it
         session.candump.proc.send_signal(signal.SIGSTOP)
