@@ -30,6 +30,29 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+#: modules a command's process never imports: python-can loads its ASAM MDF 4 support on
+#: ``import can`` whenever asammdf is installed (the ``mf4`` extra), and with it pandas, lxml and
+#: canmatrix, 64 MB of the daemon's 98 MB RSS (docs/daemon.md, "Memory"). ``run`` reads and
+#: writes no file, so its process keeps them out; the other commands may read .mf4 logs.
+KEEP_OUT: dict[str, tuple[str, ...]] = {"run": ("asammdf",)}
+
+
+def _command(argv: Sequence[str]) -> str | None:
+    """The subcommand's name: the first token that is one (global options are flags only)."""
+    return next((a for a in argv if a in COMMANDS), None)
+
+
+def keep_out(command: str | None) -> None:
+    """Make ``import`` of ``command``'s :data:`KEEP_OUT` modules fail as if they were not
+    installed (a ``None`` in ``sys.modules`` does that), unless one is imported already.
+
+    For a process that runs one command: :func:`main` calls it only for its own command line,
+    never for an ``argv`` given in-process (a test's, which must not change the imports of the
+    tests after it)."""
+    for module in KEEP_OUT.get(command or "", ()):
+        sys.modules.setdefault(module, None)  # type: ignore[arg-type]
+
+
 #: the global flags, dropped from ``command_argv`` (they do not change a command's output)
 GLOBAL_FLAGS = ("--debug", "-v", "--verbose", "-q", "--quiet")
 
@@ -68,6 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    if argv is None:
+        keep_out(_command(sys.argv[1:]))
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)

@@ -177,3 +177,31 @@ def test_run_says_what_it_listens_on_and_sends(capsys):
             in err), err
     assert main(["run", "-q", "-i", "virtual", "-c", "to-test-conv", "--duration", "0.2"]) == 0
     assert "listening" not in capsys.readouterr().err
+
+
+_IMPORTS = """
+import sys
+from torque_observer import cli
+sys.argv = ["torque-observer", *sys.argv[1:]]
+rc = cli.main()
+print(rc, sys.modules.get("asammdf") is not None, "pandas" in sys.modules)
+"""
+
+
+def _imports(*argv: str) -> list[str]:
+    out = subprocess.run([sys.executable, "-c", _IMPORTS, *argv], capture_output=True,
+                         text=True, timeout=60, check=True).stdout
+    return out.split()[-3:]
+
+
+def test_the_daemons_process_keeps_python_cans_mf4_support_out(tmp_path):
+    """``import can`` loads asammdf (and pandas) when the mf4 extra is installed, 64 MB of
+    RSS the daemon never uses: ``run``'s own process keeps it out; a command that may read
+    .mf4 logs keeps it, and an in-process ``main(argv)`` changes no import of its caller."""
+    pytest.importorskip("asammdf")  # the test extra installs it: present in CI
+    assert _imports("-q", "run", "-i", "virtual", "-c", "keep-out", "--duration", "0.2") \
+        == ["0", "False", "False"]
+    assert _imports("-q", "check-config", SIMULATED) == ["0", "True", "True"]
+    before = sys.modules.get("asammdf")
+    assert main(["-q", "run", "-i", "virtual", "-c", "keep-out-2", "--duration", "0.1"]) == 0
+    assert sys.modules.get("asammdf") is before
