@@ -734,7 +734,7 @@ COUNTERS16: tuple[str, ...] = (
     "resets", "overruns", "clock_jumps", "grid_anchors",
     *(f"rejects[{i}]" for i in range(len(Reject))), "grid_backlog",
     "time_invalid", "time_backward", "time_future", "zero_stamps", "time_resets", "frame_faults",
-    "estimates_beyond", "rx_overflows",
+    "estimates_beyond", "rx_overflows", "e2e_sequence",
 )
 
 
@@ -774,6 +774,8 @@ class StatusValues:
     #: frames the kernel dropped from the daemon's full receive queue (SocketCAN's
     #: SO_RXQ_OVFL; busio.FrameIO.dropped), never seen by the daemon
     rx_overflows: int = 0
+    #: of ``e2e_errors``, those of the alive counter (repeated or jumped), not of the CRC
+    e2e_sequence: int = 0
     cycle_mismatch: bool = False  #: an input's measured cycle is > 20 % off the configured one
     rejects: tuple[int, ...] = (0,) * len(Reject)  #: plausibility rejects, in Reject order
     speeds_fault: bool = False  #: the wheel-speed input is faulted now (qualified)
@@ -1011,7 +1013,7 @@ class OutputEncoder:
 
     def status_payloads(self, s: StatusValues) -> list[Payload]:
         """The four ObserverStatus pages' payloads, values in :data:`STATUS_SIGNALS` order:
-        page 3 carries the next two 16-bit counters of :data:`COUNTERS16` (all of them in 14
+        page 3 carries the next two 16-bit counters of :data:`COUNTERS16` (all of them in 15
         status periods)."""
         out = Frames()
         self.status_into(s, out)

@@ -116,7 +116,11 @@ class Drop(enum.Enum):
     DLC = "wrong length"
     RANGE = "out of range"
     INVALID = "SNA or invalid raw value"  #: counted with RANGE (RangeErrorCount) and apart
-    E2E = "e2e"
+    E2E = "e2e"  #: the E2E CRC failed
+    #: the E2E alive counter repeated or jumped: counted with E2E (E2EErrorCount) and apart
+    #: (``e2e_sequence``): a lost or stuck sender's frame, where a CRC failure is a corrupt or
+    #: foreign one
+    E2E_COUNTER = "e2e alive counter"
     TIME_INVALID = "timestamp not finite"
     TIME_BACKWARD = "timestamp steps back"
     TIME_FUTURE = "timestamp in the future"

@@ -72,7 +72,8 @@ class InputState:
                     self.counter.last = stood
             status = self.counter.check(counter)
             if status is not CounterStatus.OK:
-                raise FrameError(Drop.E2E, f"{self.spec.message.name}: counter {status.value}")
+                raise FrameError(Drop.E2E_COUNTER,
+                                 f"{self.spec.message.name}: counter {status.value}")
         return values
 
     def hold(self, values: tuple[float, ...], arrival: float) -> None:

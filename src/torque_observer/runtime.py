@@ -330,6 +330,8 @@ class Core:
             s.range_errors += 1
         else:
             s.e2e_errors += 1
+            if reason is Drop.E2E_COUNTER:
+                s.e2e_sequence += 1
 
     # -- time (docs/daemon.md, "Time faults") ---------------------------------------------
 
@@ -393,7 +395,7 @@ class Core:
     def _hint_e2e(self, state: InputState, err: FrameError) -> None:
         """After :data:`CRC_HINT` consecutive CRC failures of one input, say its data ID once:
         every CRC failing is a wrong data ID far more often than a broken sender."""
-        if err.reason is not Drop.E2E or "CRC" not in str(err):
+        if err.reason is not Drop.E2E:
             return
         name = state.spec.name
         n, since = self._crc_run.get(name, (0, state.accepted))
@@ -613,8 +615,11 @@ class Core:
         fault = self.plausibility.fault
         memory = "" if fault is None else (f", last fault {fault[0].replace('_', ' ')}: "
                                            f"{fault[1].value}")
+        e2e = "" if not s.e2e_errors else (f" (e2e crc {s.e2e_errors - s.e2e_sequence}, "
+                                           f"alive counter {s.e2e_sequence})")
         return (f"{self.cfg.observer.rate_hz:g} Hz, {s.state.name.lower()}, "
-                f"{self.describe_inputs(now)}; drops {drops}, foreign frames {s.unknown_ids}, "
+                f"{self.describe_inputs(now)}; drops {drops}{e2e}, foreign frames "
+                f"{s.unknown_ids}, "
                 f"rejects {sum(s.rejects)}"
                 f"{f' ({by_reason})' if by_reason else ''}{memory}, error frames "
                 f"{s.error_frames}, tx drops {s.tx_drops}, kernel rx drops {s.rx_overflows}, "

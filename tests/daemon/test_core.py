@@ -8,7 +8,7 @@ import can
 import cantools
 import pytest
 
-from torque_observer.codec import InputEncoder, ObserverState, decode_estimates, resolve
+from torque_observer.codec import COUNTERS16, InputEncoder, ObserverState, decode_estimates, resolve
 from torque_observer.errors import ConfigError
 from torque_observer.runtime import Core, TickGrid
 
@@ -148,10 +148,17 @@ def test_bad_counters_and_crcs_are_dropped_with_e2e_on(db, inputs):
                               timestamp=t)
     core.on_frame(unprotected, t + 0.05)  # BrakeStatus without a CRC
     assert core.stats.e2e_errors == 4
+    # of them the alive counter's (a lost or stuck sender), not the CRC's (a corrupt frame)
+    assert core.stats.e2e_sequence == 2
+    assert "drops 4 (e2e crc 2, alive counter 2)" in core.status_line(0.1)
     assert core.loads.accepted == 2 and core.brake is not None and core.brake.accepted == 0
     out = core.tick(0.1)
     page1 = [db.decode_message(0x203, bytes(f.data)) for f in out if f.arbitration_id == 0x203][1]
     assert page1["E2EErrorCount"] == 4
+    index = COUNTERS16.index("e2e_sequence")
+    assert db.get_message_by_name("ObserverStatus").get_signal_by_name("CounterIdA") \
+        .choices[index] == "E2ESequence"
+    assert core.stats.counter16(index) == 2
 
 
 def test_e2e_off_accepts_frames_without_crc(inputs):

@@ -347,7 +347,7 @@ FLOOD_S = 7.0
 RSS_GROWTH_KB = 2048
 #: ObserverStatus page 3's 16-bit counters (codec.COUNTERS16: the CounterId value table)
 COUNTER_IDS = {"unknown_ids": 1, "dlc_errors": 2, "range_errors": 3, "e2e_errors": 4,
-               "rx_overflows": 27}
+               "rx_overflows": 27, "e2e_sequence": 28}
 
 
 def reported_after(db, frames: list[Frame], index: int, t: float) -> bool:
@@ -424,7 +424,7 @@ def test_flood_keeps_the_rate_with_flat_memory_and_every_frame_counted(
         assert injecting(), f"the injector never sent:\n{inj.communicate()[0]}"
         time.sleep(0.5)  # the daemon valid on the injector's frames
         # the counters' baseline is their latest page-3 report before the flood, which comes
-        # every 1.4 s: it must postdate the injector's start, whose first frame may be
+        # every 1.5 s: it must postdate the injector's start, whose first frame may be
         # refused once (a new sender starting on the counter the last one stood on is a
         # repeated counter: one E2E error per input), not the flood's
         settled = time.time()
@@ -457,7 +457,7 @@ def test_flood_keeps_the_rate_with_flat_memory_and_every_frame_counted(
         on_bus = tx_packets() - tx0
         out, _ = inj.communicate(timeout=120)
         assert inj.returncode == 0, f"inject exited {inj.returncode}:\n{out}"
-        time.sleep(2.0)  # page 3 carries all its counters in 1.4 s
+        time.sleep(2.0)  # page 3 carries all its counters in 1.5 s
         rss.append((time.time(), rss_kb(pid)))
         assert session.daemon.alive(), session.daemon.log()
     finally:
@@ -498,7 +498,13 @@ def test_flood_keeps_the_rate_with_flat_memory_and_every_frame_counted(
         pytest.fail(f"PRECONDITION not met, so this is not a counting result: the kernel "
                     f"dropped {deltas['rx_overflows']} frames from the daemon's full receive "
                     f"queue ({figures})", pytrace=False)
-    assert deltas["e2e_errors"] == counts["input"], figures
+    # the flood's frames fail the CRC (their counter is never judged: the CRC comes first);
+    # the injector's own frames may only ever fail their alive counter
+    crc = deltas["e2e_errors"] - deltas["e2e_sequence"]
+    assert crc == counts["input"], figures
+    assert deltas["e2e_sequence"] == 0, (
+        f"the injector's own frames broke their alive counter {deltas['e2e_sequence']} times "
+        f"during the flood ({figures})")
     assert deltas["unknown_ids"] == deltas["dlc_errors"] == deltas["range_errors"] == 0, figures
 
 
