@@ -95,6 +95,26 @@ def test_with_the_accelerometer_a_grade_being_learnt_is_covered():
     assert share <= 5.0, share
 
 
+@pytest.mark.parametrize("seed", [7, 21])
+def test_with_the_accelerometer_a_grade_split_at_the_offsets_bound_is_covered(seed):
+    """The 8 % downhill stop with the accelerometer (uncalibrated) and the friction scale, the
+    `lock` run, on seeds whose sensor offset is of the other sign to the grade (+0.19 and +0.14
+    m/s^2): the kinematics' sum (-0.59, -0.63) is beyond the offset's bound, so the chassis row
+    takes the excess as grade (-0.29, -0.35) against the truth's -0.79, and the fronts read
+    ~85 N m off through the braking (22.4 and 5.8 % of the front's errors beyond 2 sigma
+    before). The sum beyond the bound proves the road not flat; the offset is then anywhere
+    within its bound, and so is the row's grade: at most 5 % beyond 2 sigma, and sigma within
+    3 x the RMS error either way (docs/design.md s.7, "The offset's split, off the committed
+    seeds")."""
+    tree = read_yaml(CAR)
+    for name in SEEN["lock"]:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    m = compute_metrics(run_scenario("downhill-stop", cfg, overrides={"seed": seed}))
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
+
+
 def test_without_the_accelerometer_the_rear_is_not_the_fronts_scale():
     """Without the accelerometer the front's learnt scale no longer makes the undriven rear's
     sigma: on worn front tyres the rear's law is right (sigma was 7x its error); on the wet mixed

@@ -80,7 +80,7 @@ import math
 from typing import Final, final
 
 from ..model import G
-from .aided import grade_force
+from .aided import AidState, grade_force
 from .params import Floats, Params, Vec4
 from .state import State
 
@@ -347,6 +347,7 @@ def confidence(
     if s.aid is not None and gsum > 0.0:
         un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
         untaken = 0.5 * (un if un >= 0.0 else -un)
+        untaken += 0.5 * p.aid.offset_sigma * _split_proven(p, s.aid)
     pub: Floats = published
     # the driven axle's published rate, for the undriven axle at a brake onset (the pedal
     # acts on both axles; a slow ramp at low speed reaches the undriven estimate late)
@@ -460,6 +461,25 @@ def _grade_sigma(p: Params, s: State) -> float:
     age = s.t - s.loop.t_ref
     c = p.confidence
     return c.grade_error * (age / c.reference_age if age < c.reference_age else 1.0)
+
+
+def _split_proven(p: Params, a: AidState) -> float:
+    """With the accelerometer, how far [0-1] the kinematics' sum of grade and offset proves the
+    road not flat where the chassis row takes a grade from the offset's bound: the sum's part
+    beyond the bound ``offset_sigma`` (the filter's offset beyond it; with the level load share,
+    before the loads have measured the offset, the sum), over the flat road's wander
+    ``grade_band``. 0 once the loads have measured the offset (the split is then theirs)."""
+    c = p.aid
+    if c.loads:
+        if a.loaded:
+            return 0.0
+        x = a.gam + a.off
+    else:
+        x = a.off
+    ex = (x if x >= 0.0 else -x) - c.offset_sigma
+    if ex <= 0.0:
+        return 0.0
+    return ex / c.grade_band if ex < c.grade_band else 1.0
 
 
 def _grade_weight(p: Params, force: float) -> float:

@@ -1,0 +1,184 @@
+"""Is sigma honest off the committed seeds? The evaluation's Confidence figures per scenario and
+seed: the share of the wheel errors beyond 2 sigma and RMS sigma / RMS error, front / rear.
+
+The figures of docs/results.md "Sigma off the committed seeds" come from this script. Each
+scenario and seed runs the evaluation's way (injector frames -> the daemon's replay path -> DBC
+decode -> the simulator's truth, ``evaluate --no-match-surface``) with the installed observer and
+the overlays of reproduce.sh step 12's runs:
+
+    python docs/results/s14_seeds.py --run lock balance [--scenario downhill-stop ...] \\
+        [--seed committed 7 8 11 21 31 41] [--pure] [--cache out/s14-cache] [--json FILE]
+
+``committed`` is the scenario's own seed (the committed runs'). ``--pure``: the sigma is the
+replay's of the observer's pure-Python sources (:func:`~torque_observer.compiled.load_pure`) fed
+the samples the installed observer was fed, as ``sigma_terms.py`` replays them (the torques are
+the installed observer's; a change to ``confidence.py`` is measured without a rebuild); its
+sigma is the decoded one's within the DBC's 0.5 N m steps. ``--cache``: the injector's traffic
+is kept there (pickled) per scenario and seed, so a second run simulates nothing.
+Cells: beyond 2 sigma % front / rear; RMS sigma / RMS error front / rear; **bold** outside 5 %
+or 1/3-3 (the issue's target).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pickle
+from pathlib import Path
+
+import numpy as np
+
+from torque_observer import evaluate as ev
+from torque_observer.codec import dbc_path, decode_estimates, load_dbc
+from torque_observer.compiled import load_pure
+from torque_observer.inject import generate
+from torque_observer.metrics import scored_mask
+from torque_observer.replay import run_replay
+from torque_observer.sim import list_scenarios, load_scenario
+
+R = Path(__file__).resolve().parent / "config"
+BASE = ("calibrated", "tuning")
+#: reproduce.sh step 12's runs: their overlays after calibrated and tuning
+RUNS = {
+    "base": (),
+    "balance-noax": ("brake-balance-calibrated",),
+    "lock": ("accelerometer", "friction"),
+    "balance": ("accelerometer", "friction", "brake-balance-calibrated"),
+    "accel": ("accelerometer", "no-lock"),
+    "both": ("accelerometer", "friction", "no-lock"),
+    "lock-level": ("accelerometer", "friction", "static-load"),
+    "balance-level": ("accelerometer", "friction", "brake-balance-calibrated", "static-load"),
+}
+SEEDS = ("committed", "7", "8", "11", "21", "31", "41")
+#: the issue's targets: at most this share beyond 2 sigma [%], the ratio within 1/RATIO-RATIO
+BEYOND = 5.0
+RATIO = 3.0
+
+
+def config(run: str):
+    tree, src = ev.config_tree()
+    for name in BASE + RUNS[run]:
+        tree = ev.merge_tree(tree, ev.config_tree(R / f"{name}.yaml")[0])
+    return ev.make_config(tree, src)
+
+
+def traffic(scenario: str, seed: str, cache: Path | None):
+    """The injector's traffic of ``scenario`` with ``seed`` (``committed``: its own)."""
+    path = None if cache is None else cache / f"{scenario}-{seed}.pickle"
+    if path is not None and path.exists():
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    over = {} if seed == "committed" else {"seed": int(seed)}
+    tr = generate(load_scenario(scenario, over))
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "wb") as f:
+            pickle.dump(tr, f)
+    return tr
+
+
+def pure_sigma(cfg, samples) -> np.ndarray:
+    """Per sample, the sigma (front, rear) of the pure sources fed ``samples``."""
+    core = load_pure("observer.core")
+    conf = load_pure("observer.confidence")
+    sig: list = []
+
+    def traced(p, s, c, torque, published):
+        res = conf.confidence(p, s, c, torque, published)
+        sig.append(res[1])
+        return res
+
+    core.confidence = traced
+    try:
+        obs = core.Observer(cfg)
+        for s in samples:
+            obs.update(s.t, s.omega, s.load, s.brake, s.ax)
+    finally:
+        core.confidence = conf.confidence
+    return np.array(sig)
+
+
+def measure(cfg, scenario: str, tr, pure: bool, dump: bool = False) -> dict[str, list[float]]:
+    """The Confidence figures of one run: beyond 2 sigma [%] and RMS sigma / RMS error, per axle
+    (front, rear), over the evaluation's scored samples."""
+    sc = tr.scenario
+    samples: list = []
+    ticks: list[int] = []
+    out: list = []
+    run_replay(cfg, tr.messages, out.append, on_sample=samples.append,
+               on_tick=lambda core, pub: ticks.append(len(samples) - 1))
+    db = load_dbc(dbc_path(cfg.can.output_dbc, cfg), "can.output_dbc")
+    dt = sc.vehicle.powertrain.drivetrain
+    undriven = {"fwd": (False, False, True, True), "rwd": (True, True, False, False)}.get(
+        dt, (False, False, False, False))
+    r = ev.align(scenario, scenario, decode_estimates(db, out), tr.truth, undriven, cfg)
+    vm = scored_mask(r.t, r.valid, r.degraded)
+    sigma = r.sigma
+    if pure:
+        top = db.get_message_by_name("EstimateConfidence").get_signal_by_name(
+            "TorqueSigma_Front").maximum
+        sigma = np.minimum(pure_sigma(cfg, samples)[np.array(ticks)], top)
+    err = np.abs(r.torque - r.ref_torque)
+    if dump:
+        for k in np.flatnonzero(vm):
+            print(f"{r.t[k]:6.2f} " + " ".join(f"{x:7.1f}" for x in err[k]) + " | "
+                  + " ".join(f"{x:6.1f}" for x in sigma[k]))
+    beyond, ratio = [], []
+    for axle in range(2):
+        e = err[vm][:, 2 * axle:2 * axle + 2]
+        s = sigma[vm, axle][:, None]
+        beyond.append(100.0 * float(np.mean(e > 2.0 * s)))
+        ratio.append(float(np.sqrt(np.mean(s ** 2)) / np.sqrt(np.mean(e ** 2))))
+    return {"beyond": beyond, "ratio": ratio}
+
+
+def cell(m: dict[str, list[float]]) -> str:
+    b = [f"**{x:.1f}**" if x > BEYOND else f"{x:.1f}" for x in m["beyond"]]
+    q = [f"**{x:.2f}**" if not 1.0 / RATIO <= x <= RATIO else f"{x:.2f}" for x in m["ratio"]]
+    return f"{b[0]} / {b[1]}; {q[0]} / {q[1]}"
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--run", nargs="+", default=["lock", "balance"], choices=sorted(RUNS))
+    ap.add_argument("--scenario", nargs="+", default=[n for n, _ in list_scenarios()])
+    ap.add_argument("--seed", nargs="+", default=list(SEEDS))
+    ap.add_argument("--pure", action="store_true", help="sigma from the pure sources' replay")
+    ap.add_argument("--cache", type=Path, help="keep the injector's traffic here")
+    ap.add_argument("--json", type=Path, help="write the figures here too")
+    ap.add_argument("--dump", action="store_true", help="print each scored sample's errors "
+                    "(FL FR RL RR) and sigmas (front rear) [N m]")
+    a = ap.parse_args(argv)
+    res: dict[str, dict[str, dict[str, dict[str, list[float]]]]] = {}
+    print(f"sigma {'of the pure sources' if a.pure else 'decoded'}; beyond 2 sigma % front / "
+          "rear; RMS sigma / RMS error front / rear\n")
+    print("| run | scenario | " + " | ".join(f"seed {s}" for s in a.seed) + " |")
+    print("|---|---|" + "---|" * len(a.seed))
+    for run in a.run:
+        cfg = config(run)
+        res[run] = {}
+        for name in a.scenario:
+            res[run][name] = {}
+            for seed in a.seed:
+                res[run][name][seed] = measure(cfg, name, traffic(name, seed, a.cache), a.pure, a.dump)
+            print(f"| `{run}` | {name} | "
+                  + " | ".join(cell(res[run][name][s]) for s in a.seed) + " |", flush=True)
+    worst_b = max((m["beyond"][k], run, name, seed, k) for run, x in res.items()
+                  for name, y in x.items() for seed, m in y.items() for k in range(2))
+    ratios = [(m["ratio"][k], run, name, seed, k) for run, x in res.items()
+              for name, y in x.items() for seed, m in y.items() for k in range(2)]
+    axle = ("front", "rear")
+    print(f"\nlargest beyond 2 sigma: {worst_b[0]:.1f} % ({worst_b[1]} {worst_b[2]} seed "
+          f"{worst_b[3]} {axle[worst_b[4]]}); ratio {min(ratios)[0]:.2f} ({min(ratios)[1]} "
+          f"{min(ratios)[2]} seed {min(ratios)[3]} {axle[min(ratios)[4]]}) - "
+          f"{max(ratios)[0]:.2f} ({max(ratios)[1]} {max(ratios)[2]} seed {max(ratios)[3]} "
+          f"{axle[max(ratios)[4]]}); cells outside the targets: "
+          f"{sum(1 for b in [worst for worst in ratios] if not 1 / RATIO <= b[0] <= RATIO)} "
+          f"ratio, {sum(1 for run, x in res.items() for y in x.values() for m in y.values() for v in m['beyond'] if v > BEYOND)} beyond")
+    if a.json:
+        a.json.parent.mkdir(parents=True, exist_ok=True)
+        a.json.write_text(json.dumps(res, indent=1))
+
+
+if __name__ == "__main__":
+    main()
