@@ -160,21 +160,22 @@ def main(argv: list[str] | None = None) -> None:
         for name in a.scenario:
             res[run][name] = {}
             for seed in a.seed:
-                res[run][name][seed] = measure(cfg, name, traffic(name, seed, a.cache), a.pure, a.dump)
+                tr = traffic(name, seed, a.cache)
+                res[run][name][seed] = measure(cfg, name, tr, a.pure, a.dump)
             print(f"| `{run}` | {name} | "
                   + " | ".join(cell(res[run][name][s]) for s in a.seed) + " |", flush=True)
-    worst_b = max((m["beyond"][k], run, name, seed, k) for run, x in res.items()
-                  for name, y in x.items() for seed, m in y.items() for k in range(2))
-    ratios = [(m["ratio"][k], run, name, seed, k) for run, x in res.items()
-              for name, y in x.items() for seed, m in y.items() for k in range(2)]
+    cells = [(m, run, name, seed) for run, x in res.items() for name, y in x.items()
+             for seed, m in y.items()]
     axle = ("front", "rear")
-    print(f"\nlargest beyond 2 sigma: {worst_b[0]:.1f} % ({worst_b[1]} {worst_b[2]} seed "
-          f"{worst_b[3]} {axle[worst_b[4]]}); ratio {min(ratios)[0]:.2f} ({min(ratios)[1]} "
-          f"{min(ratios)[2]} seed {min(ratios)[3]} {axle[min(ratios)[4]]}) - "
-          f"{max(ratios)[0]:.2f} ({max(ratios)[1]} {max(ratios)[2]} seed {max(ratios)[3]} "
-          f"{axle[max(ratios)[4]]}); cells outside the targets: "
-          f"{sum(1 for b in [worst for worst in ratios] if not 1 / RATIO <= b[0] <= RATIO)} "
-          f"ratio, {sum(1 for run, x in res.items() for y in x.values() for m in y.values() for v in m['beyond'] if v > BEYOND)} beyond")
+    worst = max((m["beyond"][k], f"{run} {name} seed {seed} {axle[k]}")
+                for m, run, name, seed in cells for k in range(2))
+    ratios = [(m["ratio"][k], f"{run} {name} seed {seed} {axle[k]}")
+              for m, run, name, seed in cells for k in range(2)]
+    n_ratio = sum(1 for r, _ in ratios if not 1.0 / RATIO <= r <= RATIO)
+    n_beyond = sum(1 for m, *_ in cells for v in m["beyond"] if v > BEYOND)
+    print(f"\nlargest beyond 2 sigma: {worst[0]:.1f} % ({worst[1]}); ratio {min(ratios)[0]:.2f} "
+          f"({min(ratios)[1]}) - {max(ratios)[0]:.2f} ({max(ratios)[1]}); cells outside the "
+          f"targets: {n_ratio} ratio, {n_beyond} beyond")
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
         a.json.write_text(json.dumps(res, indent=1))

@@ -28,7 +28,10 @@ from these sources, taken as independent (docs/design.md s.7):
 * **the grade** the chassis row may get wrong, ``Rl M sigma_g / 4``: with the accelerometer the
   filter's own grade uncertainty plus what its offset leaves (``offset_sigma``), and the part
   of the kinematics' sum of grade and offset the row does not take (:func:`.aided.grade_force`:
-  an offset or a grade, half of it 1 sigma, spread by ``dF/dvx``); without it,
+  an offset or a grade, half of it 1 sigma, spread by ``dF/dvx``; where the sum is beyond the
+  offset's bound, which proves the road not flat, half the bound more: the sensor's offset is
+  then anywhere within it, and the row's grade up to twice the bound off, :func:`_split_proven`);
+  without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
   bias holds the grade only while it has one); without it and with the brake balance, the
   grade's change since that reference over the distance driven (:data:`GRADE_CHANGE`, up to
@@ -342,7 +345,9 @@ def confidence(
     # chassis row does not take (within the flat road's band and the offset's bound,
     # :func:`.aided.grade_force`) is an offset or a grade, not told apart: all of it a grade,
     # a total the row misses and the kinematics put on the wheels by their dF/dvx, is the
-    # 2-sigma case (the start on a grade, while it is learnt)
+    # 2-sigma case (the start on a grade, while it is learnt); where the sum is beyond the
+    # offset's bound the road is not flat and the offset anywhere within the bound: the row's
+    # grade may be off by twice the bound, half the bound more as 1 sigma
     untaken = 0.0
     if s.aid is not None and gsum > 0.0:
         un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
