@@ -28,7 +28,10 @@ from these sources, taken as independent (docs/design.md s.7):
 * **the grade** the chassis row may get wrong, ``Rl M sigma_g / 4``: with the accelerometer the
   filter's own grade uncertainty plus what its offset leaves (``offset_sigma``), and the part
   of the kinematics' sum of grade and offset the row does not take (:func:`.aided.grade_force`:
-  an offset or a grade, half of it 1 sigma, spread by ``dF/dvx``); without it,
+  an offset or a grade, half of it 1 sigma, spread by ``dF/dvx``; where the sum is beyond the
+  offset's bound, which proves the road not flat, half the bound more: the sensor's offset is
+  then anywhere within it, and the row's grade up to twice the bound off, :func:`_split_proven`);
+  without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
   bias holds the grade only while it has one); without it and with the brake balance, the
   grade's change since that reference over the distance driven (:data:`GRADE_CHANGE`, up to
@@ -80,7 +83,7 @@ import math
 from typing import Final, final
 
 from ..model import G
-from .aided import grade_force
+from .aided import AidState, grade_force
 from .params import Floats, Params, Vec4
 from .state import State
 
@@ -342,11 +345,14 @@ def confidence(
     # chassis row does not take (within the flat road's band and the offset's bound,
     # :func:`.aided.grade_force`) is an offset or a grade, not told apart: all of it a grade,
     # a total the row misses and the kinematics put on the wheels by their dF/dvx, is the
-    # 2-sigma case (the start on a grade, while it is learnt)
+    # 2-sigma case (the start on a grade, while it is learnt); where the sum is beyond the
+    # offset's bound the road is not flat and the offset anywhere within the bound: the row's
+    # grade may be off by twice the bound, half the bound more as 1 sigma
     untaken = 0.0
     if s.aid is not None and gsum > 0.0:
         un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
         untaken = 0.5 * (un if un >= 0.0 else -un)
+        untaken += 0.5 * p.aid.offset_sigma * _split_proven(p, s.aid)
     pub: Floats = published
     # the driven axle's published rate, for the undriven axle at a brake onset (the pedal
     # acts on both axles; a slow ramp at low speed reaches the undriven estimate late)
@@ -460,6 +466,25 @@ def _grade_sigma(p: Params, s: State) -> float:
     age = s.t - s.loop.t_ref
     c = p.confidence
     return c.grade_error * (age / c.reference_age if age < c.reference_age else 1.0)
+
+
+def _split_proven(p: Params, a: AidState) -> float:
+    """With the accelerometer, how far [0-1] the kinematics' sum of grade and offset proves the
+    road not flat where the chassis row takes a grade from the offset's bound: the sum's part
+    beyond the bound ``offset_sigma`` (the filter's offset beyond it; with the level load share,
+    before the loads have measured the offset, the sum), over the flat road's wander
+    ``grade_band``. 0 once the loads have measured the offset (the split is then theirs)."""
+    c = p.aid
+    if c.loads:
+        if a.loaded:
+            return 0.0
+        x = a.gam + a.off
+    else:
+        x = a.off
+    ex = (x if x >= 0.0 else -x) - c.offset_sigma
+    if ex <= 0.0:
+        return 0.0
+    return ex / c.grade_band if ex < c.grade_band else 1.0
 
 
 def _grade_weight(p: Params, force: float) -> float:
