@@ -58,7 +58,7 @@ from __future__ import annotations
 import math
 from typing import Final, final
 
-from ..model import G, burckhardt, slip_scale
+from ..model import G, burckhardt, rolling_moment, slip_scale
 from .params import AidParams, Floats, VehicleParams
 
 #: Below this wheel surface speed and estimated speed [m/s] the car is taken to stand still.
@@ -105,6 +105,12 @@ LOAD_FORCE: Final = 0.3
 #: of references carries one measurement's information, not one per sample (the level
 #: share's error is a bias, not noise; the offset's walk keeps it from being averaged away).
 LOAD_WINDOW: Final = 0.5
+#: The balance reads the offset only where the law's total at the speed reference is within
+#: this many :data:`LOAD_FORCE` of the loads' (:func:`_coasting`): beyond the law's force noise
+#: there (the reference's 0.02 m/s noise is ~300 N of the law's force at 20 m/s).
+LAW_AGREE: Final = 3.0
+#: ... and while both axles' friction scales are above this [-] (:func:`_coasting`).
+LAW_SCALE: Final = 0.5
 #: The loads' offset is taken (the chassis row's grade and the force balance's offset are
 #: the loads' from then on) once its variance is within this many times one measurement's:
 #: before, the start's split is still the priors' (:func:`grade_force`).
@@ -258,6 +264,34 @@ def speed_rate(m: VehicleParams, a: AidParams, ax: float, gam: float, off: float
     return (ax - a.offset) * (1.0 / (1.0 + m.pitch_gain)) - gam - off
 
 
+def free_speed(
+    m: VehicleParams, vref: float, om: Floats, wr: Floats, fz: Floats, rl: Floats,
+    scale: Floats, fr: tuple[bool, ...], floor: float, acc: float,
+) -> float:
+    """The car's speed [m/s] the free-rolling wheels say (project; docs/design.md s.7, "The
+    free wheels' rolling slip"): ``vref`` [m/s] (NaN: none) is the mean surface speed ``omega
+    Rr`` of the free wheels ``fr`` whose surface speed passes ``floor`` [m/s]; each rolls at
+    the slip its own free-rolling force takes on the law's zero-slip slope, ``Fx = -(M_rr + Iw
+    domega/dt) / Rl`` (rolling resistance, and the wheel's spin-up at the car's ``acc``
+    [m/s^2]), and the car runs at ``omega Rr / (1 + slip)``: ahead of a coasting wheel's surface
+    by ~0.07 % on the simulated car (0.013 m/s at 20 m/s), as the law's forces say."""
+    if vref != vref:
+        return vref
+    total = 0.0
+    n = 0
+    for i in range(4):
+        w: float = wr[i]
+        if fr[i] and (w if w >= 0.0 else -w) > floor:
+            k = (m.c1[i] * m.c2[i] - m.c3[i]) * (scale[0] if i < 2 else scale[1]) * fz[i]
+            r: float = rl[i]
+            if k > 0.0 and r > 0.0:
+                f = -(rolling_moment(om[i], fz[i], r, m.f_r) + m.inertia[i] * acc / r) / r
+                w /= 1.0 + f / k
+            total += w
+            n += 1
+    return total / n if n else vref
+
+
 def aided_step(
     m: VehicleParams,
     a: AidParams,
@@ -377,36 +411,26 @@ def aided_step(
             cap = math.inf
         elif av > a.min_speed:
             cap = _lock(m, a, cap, h, ax, c, _bounded(off, a.offset_sigma), v, wr, fz, scale)
-    # the offset the loads measured (:func:`_load_offset`; 0 without them: the filter's offset
-    # may then be grade, the start's sum), held between their measurements: a moving one
-    # would put the offset into the balance's residual, which it does not model
-    sens = a.offset + off_l
+    # the offset the balance reads the accelerometer with: the one the loads, or the balance
+    # itself while coasting, last measured (0 without the loads: the filter's offset may then
+    # be grade, the start's sum), held between their measurements: a moving one would put the
+    # offset into the balance's residual, which it does not model there. While coasting
+    # (:func:`_coasting`) the row takes the filter's own offset and measures it
+    # (:func:`_balance`; docs/design.md s.7, "The force balance's offset")
     if av > a.min_speed:
         total, dtotal, spread, top = _law(m, v, wr, fz, scale, cap)
         if top < a.max_slip:
-            r = m.mass * (ax - sens) * c + m.drag_k * v * av - total
+            coast = a.loads and _coasting(m, a, share_lp, vref, wr, fz, scale, cap)
+            r = m.mass * ((ax - a.offset) * c - (off if coast else off_l * c)) + (
+                m.drag_k * v * av - total)
+            hb = -m.mass if coast else 0.0  # d r / d off
             hv = 2.0 * m.drag_k * av - dtotal  # d r / d vx (the grade does not enter)
             noise = m.mass * a.accel_noise
             rv = noise * noise + math.pow(a.law_error * spread + a.force_noise, 2.0)
-            sv = hv * hv * pvv + rv
-            kv = pvv * hv / sv
-            # without a reference now the balance says nothing of the grade (only the law
-            # would, through the speed): the grade and the offset hold
-            kg = pvg * hv / sv if t_ref == t else 0.0
-            kb = pvb * hv / sv if t_ref == t else 0.0
-            v -= kv * r
-            gam -= kg * r
-            off -= kb * r
-            # Joseph form: exact for the held gains too
-            a11, a21, a31 = 1.0 - kv * hv, -kg * hv, -kb * hv
-            pvv, pvg, pvb, pgg, pgb, pbb = (
-                a11 * a11 * pvv + kv * kv * rv,
-                a11 * (a21 * pvv + pvg) + kv * kg * rv,
-                a11 * (a31 * pvv + pvb) + kv * kb * rv,
-                a21 * a21 * pvv + 2.0 * a21 * pvg + pgg + kg * kg * rv,
-                a31 * (a21 * pvv + pvg) + a21 * pvb + pgb + kg * kb * rv,
-                a31 * a31 * pvv + 2.0 * a31 * pvb + pbb + kb * kb * rv,
-            )
+            v, gam, off, pvv, pvg, pvb, pgg, pgb, pbb = _balance(
+                r, hv, hb, rv, t_ref == t, v, gam, off, pvv, pvg, pvb, pgg, pgb, pbb)
+            if coast:
+                off_l = off / c
             # the evidence rises with the witness and holds until the next reference: the
             # tyre that missed the total at the brake's onset, while the integrated speed was
             # still good, is no better later in the stop, when the speed's drift hides it
@@ -425,6 +449,72 @@ def aided_step(
                     share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp,
                     confirm, t - t_ref, kin_v, kin_sum, k_vv, k_vs, k_ss, kin_sum0, t_run,
                     loaded, off_l)
+
+
+def _balance(
+    r: float, hv: float, hb: float, rv: float, ref: bool, v: float, gam: float, off: float,
+    pvv: float, pvg: float, pvb: float, pgg: float, pgb: float, pbb: float,
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """The force balance's update (project; docs/design.md s.7, "The force balance's offset"):
+    residual ``r`` [N], its derivatives ``hv`` in the speed [N s/m] and ``hb`` in the offset
+    [N s^2/m] (0: the row reads the accelerometer with a constant offset), variance ``rv``
+    [N^2]; ``ref``: a speed reference on this sample. Returns the speed, the grade, the offset
+    and the covariances ``pvv, pvg, pvb, pgg, pgb, pbb``."""
+    phv = pvv * hv + pvb * hb
+    sv = hv * phv + hb * (pvb * hv + pbb * hb) + rv
+    kv = phv / sv
+    kg = (pvg * hv + pgb * hb) / sv if ref else 0.0
+    if not ref:
+        kb = 0.0
+    elif hb == 0.0:
+        kb = pvb * hv / sv
+    else:
+        kb = (pvb * hv + pbb * hb) / sv
+    v -= kv * r
+    gam -= kg * r
+    off -= kb * r
+    # A = I - K H with K = (kv, kg, kb), H = (hv, 0, hb); P = A P A' + K rv K'
+    a11, a13, a21, a23, a31, a33 = (
+        1.0 - kv * hv, -kv * hb, -kg * hv, -kg * hb, -kb * hv, 1.0 - kb * hb)
+    r1v, r1g, r1b = a11 * pvv + a13 * pvb, a11 * pvg + a13 * pgb, a11 * pvb + a13 * pbb
+    r2v, r2g, r2b = a21 * pvv + pvg + a23 * pvb, a21 * pvg + pgg + a23 * pgb, (
+        a21 * pvb + pgb + a23 * pbb)
+    r3v, r3b = a31 * pvv + a33 * pvb, a31 * pvb + a33 * pbb
+    return (
+        v, gam, off,
+        a11 * r1v + a13 * r1b + kv * kv * rv,
+        a21 * r1v + r1g + a23 * r1b + kv * kg * rv,
+        a31 * r1v + a33 * r1b + kv * kb * rv,
+        a21 * r2v + r2g + a23 * r2b + kg * kg * rv,
+        a31 * r2v + a33 * r2b + kg * kb * rv,
+        a31 * r3v + a33 * r3b + kb * kb * rv,
+    )
+
+
+def _coasting(
+    m: VehicleParams, a: AidParams, share: float, vref: float, wr: Floats, fz: Floats,
+    scale: Floats, cap: float,
+) -> bool:
+    """The balance may read the accelerometer's offset (project; docs/design.md s.7, "The
+    force balance's offset"): the tyres' total force the loads read (:func:`_load_offset`,
+    from the front load share ``share`` low-passed over the pitch mode; NaN: none) is within
+    :data:`LOAD_FORCE` of zero, where the law's forces are the free-rolling wheels' rolling
+    resistance and spin, known to a few tens of N; and, with a speed reference ``vref`` [m/s]
+    (NaN: none), the law's total there is within :data:`LAW_AGREE` ``LOAD_FORCE`` of that
+    force: a law that misses a coasting car's force by more (a wrong rolling radius, 3400 N on
+    worn front radius) says nothing of the offset; nor does one whose friction scale ``scale``
+    has moved below :data:`LAW_SCALE` on either axle (bent to take another error: worn front
+    radius's front scale falls to 0.17 with the friction scale on)."""
+    if share != share or scale[0] < LAW_SCALE or scale[1] < LAW_SCALE:
+        return False
+    lim = LOAD_FORCE * m.mass
+    u = m.mass * G * (a.static_share - share) / a.transfer
+    if (u if u >= 0.0 else -u) >= lim:
+        return False
+    if vref != vref:
+        return True
+    d = _law(m, vref, wr, fz, scale, cap)[0] - u
+    return (d if d >= 0.0 else -d) < LAW_AGREE * lim
 
 
 def _load_offset(

@@ -36,6 +36,7 @@ from .aided import (
     AxCheck,
     aided_step,
     check_step,
+    free_speed,
     grade_force,
     grade_settling,
     speed_rate,
@@ -141,8 +142,12 @@ def step(
         prev = c0.shadow if c0.fault else s.aid
         if prev is None:
             prev = start(p.aid, s.vx, s.t)
+        # the free wheels' speed as the car's: less their rolling slip
+        vref = free_speed(m, loop.vref, om1, wr4, fz4, tuple(rl), scale, free,
+                          0.5 * p.drivetrain.feedback_speed,
+                          speed_rate(m, p.aid, ax, prev.gam, prev.off))
         new_aid = aided_step(
-            m, p.aid, prev, t, h, ax, ax if s.ax is None else s.ax, wr4, fz4, scale, loop.vref,
+            m, p.aid, prev, t, h, ax, ax if s.ax is None else s.ax, wr4, fz4, scale, vref,
         )
         check = check_step(p.aid, c0, prev, new_aid, t, h, s.vx)
         if not check.fault:
