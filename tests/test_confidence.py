@@ -115,6 +115,23 @@ def test_with_the_accelerometer_a_grade_split_at_the_offsets_bound_is_covered(se
     assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
 
 
+def test_at_low_speed_the_published_rates_noise_is_not_a_lag():
+    """The low-speed stop with the accelerometer and the friction scale (the `lock` run) on seed
+    31: its scored samples are a 4.1 m/s coast, ~1 tooth of the 48-tooth wheel per 10 ms sample,
+    where the raw torque's noise (8 N m RMS on the fronts) is the published torque's step to
+    step rate, ~sqrt(ms) / smoothing = 160 N m/s against a true 0: the lag term took it as a
+    ramp (18 N m RMS of the front's 26 N m sigma, 3.06 x the RMS error before). The published
+    rate less its noise: sigma within 3 x the RMS error, at most 5 % beyond 2 sigma
+    (docs/design.md s.7, "The lag at low speed: the published rate's noise")."""
+    tree = read_yaml(CAR)
+    for name in SEEN["lock"]:
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    m = compute_metrics(run_scenario("low-speed-stop", cfg, overrides={"seed": 31}))
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
+
+
 def test_without_the_accelerometer_the_rear_is_not_the_fronts_scale():
     """Without the accelerometer the front's learnt scale no longer makes the undriven rear's
     sigma: on worn front tyres the rear's law is right (sigma was 7x its error); on the wet mixed

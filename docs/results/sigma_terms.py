@@ -9,7 +9,7 @@ load_pure`), whose :func:`~torque_observer.observer.confidence.confidence` is as
 variance of each of its terms (``parts``, :data:`~torque_observer.observer.confidence.PARTS`).
 
     python docs/results/sigma_terms.py --overlay docs/results/config/calibrated.yaml \
-        --overlay docs/results/config/tuning.yaml [--scenario nominal-braking ...]
+        --overlay docs/results/config/tuning.yaml [--scenario nominal-braking ...] [--seed 31]
 
 Reports per scenario and axle, over the evaluation's scored samples (at each output row the
 latest sample's terms): RMS sigma and RMS error (both wheels), sigma / RMS error, the share
@@ -48,11 +48,11 @@ def config(overlays):
     return ev.make_config(tree, src)
 
 
-def run(cfg, scenario):
+def run(cfg, scenario, seed=None):
     """The evaluated run, per output row the latest observer sample, and per sample: its
     time, the terms' variances (2 axles x PARTS), the sigmas (as the output frame clips them),
     the raw and the published torques."""
-    sc = load_scenario(scenario, {})
+    sc = load_scenario(scenario, {} if seed is None else {"seed": seed})
     traffic = generate(sc)
     samples: list = []
     ticks: list[int] = []  # per tick: the latest sample the observer had
@@ -105,6 +105,7 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--overlay", action="append", default=[], help="observer-config overlay YAML")
     ap.add_argument("--scenario", action="append", default=[], help="default: all")
+    ap.add_argument("--seed", type=int, help="the scenarios' seed (default: their own)")
     a = ap.parse_args(argv)
     cfg = config(a.overlay)
     names = a.scenario or [n for n, _ in list_scenarios()]
@@ -116,7 +117,7 @@ def main(argv: list[str] | None = None) -> None:
     noise_rows = []
     dmax = (0.0, "-")  # the replay's sigma against the decoded one's (0.5 N m steps)
     for name in names:
-        r, k, t, parts, sig, raw, pub = run(cfg, name)
+        r, k, t, parts, sig, raw, pub = run(cfg, name, a.seed)
         vm = scored_mask(r.t, r.valid, r.degraded)
         err = r.torque - r.ref_torque
         # the truth at the observer's own sample times, for the raw torque's error

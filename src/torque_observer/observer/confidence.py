@@ -48,7 +48,9 @@ from these sources, taken as independent (docs/design.md s.7):
 * **lag** of the high-gain observer behind a changing torque, ``|dT/dt| 2 / theta``, with the
   published torque's rate (the raw torque's change from step to step is mostly the wheel-speed
   noise, ``theta h ~ 1``, which the noise term counts already); where the split is seen, plus
-  the output smoother's (its time constant times the rate, up to its band); without the
+  the output smoother's (its time constant times the rate, up to its band), and the rate is
+  the low-passed one plus the step's part beyond the noise's own rate, ``sqrt(ms) / tau``
+  (at low speed, ~1 tooth per sample, the smoother's step is mostly the noise); without the
   accelerometer, for :data:`ONSET_TIME` after the brake comes on, the undriven axle's rate is
   at least the driven axle's (times :data:`ONSET_SHARE` for an undriven rear): the pedal acts
   on both, and a slow ramp reaches the undriven estimate late;
@@ -416,6 +418,16 @@ def confidence(
             # the published torque's rate: the raw torque's step to step change is mostly the
             # wheel-speed noise (theta h ~ 1), which the noise term counts already
             r_pub = (y - last) / h if h > 0.0 else 0.0
+            if seen and tau_s > 0.0:
+                # the smoother's step is h / tau_s times the raw torque's deviation from it:
+                # one step's rate is the low-passed rate plus that deviation over tau_s, whose
+                # noise (RMS sqrt(ms) / tau_s) the noise term counts; only its part beyond that
+                # is a change the low-pass has not caught up with (docs/design.md s.7, "The
+                # lag at low speed: the published rate's noise")
+                r_lp: float = rate[i]
+                dr = r_pub - r_lp
+                thr = math.sqrt(ms[0] if axle == 0 else ms[1]) / tau_s
+                r_pub = r_lp + (dr - thr if dr > thr else dr + thr if dr < -thr else 0.0)
             r_pub = r_pub if r_pub >= 0.0 else -r_pub
             lag_s = tau_s * r_pub
             e_lag = lag * r_pub + (lag_s if lag_s < band_s else band_s)
