@@ -13,7 +13,14 @@ import math
 import pytest
 
 from torque_observer.model import G
-from torque_observer.observer.aided import AidState, aided_step, grade_force, start
+from torque_observer.observer.aided import (
+    AidState,
+    aided_step,
+    flat_posterior,
+    grade_force,
+    offset_taken,
+    start,
+)
 from torque_observer.observer.params import AidParams, VehicleParams
 
 SPEED = 1.5  # [m/s]: above the standstill test, below the force balance's min_speed
@@ -59,7 +66,7 @@ def test_a_rise_after_a_flat_start_is_grade_and_the_offset_stays():
     a = AidParams()
     out = drive(a, rise, lambda t: 0.15, 20.0)
     flat = [s for t, s in out if 5.0 < t < 10.0]
-    assert all(grade_force(a, s) == 0.0 and abs(s.off - 0.15 / 1.03) < 0.02 for s in flat)
+    assert all(abs(grade_force(a, s)) < 0.005 and abs(s.off - 0.15 / 1.03) < 0.02 for s in flat)
     end = [s for t, s in out if t > 16.0]
     # the rise is sustained beyond twice grade_band: confirmed, the chassis row takes all of it
     assert all(abs(grade_force(a, s) - g_sin(0.03)) < 0.02 for s in end)
@@ -83,20 +90,42 @@ def test_an_offset_drifting_while_the_road_rises_reads_as_grade():
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
-def test_a_grade_from_the_start_is_grade_only_beyond_the_offset_bound(sign):
-    """Not observable: 8 % from the first sample reads as a sum, and what the offset's bound
-    allows is taken as offset (the road taken flat at start). The chassis row's grade is the
-    true sum less the bound, so a true offset of the other sign than the grade (here 0.1
-    against a bound of 0.3) leaves the most out."""
+@pytest.mark.parametrize("against", [True, False])
+def test_a_grade_from_the_start_is_grade_but_for_the_offsets_prior_share(sign, against):
+    """Not observable: 8 % from the first sample reads as a sum, taken as offset (the road
+    taken flat at start). A sum well beyond the offset's bound is not a flat road's: the two
+    hypotheses' split (:func:`.aided.offset_taken`) takes the offset at its posterior mean on
+    a grade, ~0, so the chassis row's grade is off by about the true offset (here 0.15, of
+    either sign to the grade) and the offset's prior share, not by up to twice the bound (0.3)
+    as when the bound's extreme was taken."""
     a = AidParams()
-    off = -0.1 * sign
+    off = (-0.15 if against else 0.15) * sign
     out = drive(a, lambda t: 0.08 * sign, lambda t: off, 5.0)
     s = out[-1][1]
     total = g_sin(0.08 * sign) + off / 1.03
     assert s.gam + s.off == pytest.approx(total, abs=0.02)
-    # the chassis row's grade: the sum less the bound; the truth's is 0.4 m/s^2 more
-    assert grade_force(a, s) == pytest.approx(total - a.offset_sigma * sign, abs=0.02)
-    assert abs(grade_force(a, s) - g_sin(0.08 * sign)) > 0.3
+    assert flat_posterior(a, s.off) < 0.01
+    # off by the true offset plus the offset's prior share of the sum (b^2 / 3 over its
+    # variance, 0.08): 0.20 at most here, where the bound's extreme missed by 0.45
+    k = a.offset_sigma ** 2 / 3.0 / (a.grade_prior ** 2 + a.grade_band ** 2)
+    miss = abs(off) / 1.03 + k * abs(total)
+    assert grade_force(a, s) == pytest.approx(g_sin(0.08 * sign), abs=miss + 0.02)
+
+
+def test_a_start_within_the_offsets_bound_stays_offset():
+    """The flat road's start: a sum within the bound is offset, but for the grade hypothesis'
+    small share (at most 0.0005 m/s^2 of grade at the bound itself)."""
+    a = AidParams()
+    for x in (0.0, 0.1, 0.2, 0.25, 0.3):
+        for v in (x, -x):
+            assert flat_posterior(a, v) > 0.999
+            assert abs(v - offset_taken(a, v)) <= 0.0005
+    # and a sum well beyond it is grade but for the offset's prior share (b^2 / 3 of the sum's
+    # variance), monotonic in the sum
+    taken = [x - offset_taken(a, x) for x in (0.3 + 0.01 * k for k in range(80))]
+    assert taken[0] < 0.001 and taken[-1] > 0.9
+    assert all(b > c for b, c in zip(taken[1:], taken[:-1], strict=True))
+    assert taken[-1] == pytest.approx(1.09 * (1.0 - 0.03 / (0.36 + 0.0025)), abs=0.01)
 
 
 def test_a_calibrated_offset_gives_the_grade_from_the_start():
@@ -119,7 +148,7 @@ def test_a_short_excursion_of_the_sum_is_not_confirmed_as_grade():
     short = drive(a, lambda t: 0.0, bump(0.6), 12.0)
     assert max(s.confirm for t, s in short) < 0.75
     assert all(abs(grade_force(a, s)) < 0.15 - a.grade_band + 0.02 for t, s in short)
-    assert all(grade_force(a, s) == 0.0 for t, s in short if t > 11.5)
+    assert all(abs(grade_force(a, s)) < 0.005 for t, s in short if t > 11.5)
     long = drive(a, lambda t: 0.0, bump(3.0), 13.0)
     late = [s for t, s in long if 12.0 < t < 13.0]
     assert all(abs(grade_force(a, s) - 0.15 / 1.03) < 0.02 for s in late)

@@ -57,8 +57,9 @@ def drive(a: AidParams, grade: float, offset: float, duration: float,
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_the_loads_tell_a_grade_from_the_start_from_the_offset(sign):
-    """8 % from the first sample, the offset of the other sign (the worst case for the bound:
-    without the loads the chassis row misses 0.4 m/s^2, tests/test_grade_offset.py). With the
+    """8 % from the first sample, the offset of the other sign. Without the loads the chassis
+    row misses by the offset and the grade hypothesis' prior share of the sum (0.15 m/s^2 here;
+    0.4 when the bound's extreme was taken as offset, tests/test_grade_offset.py). With the
     level share the loads give the offset, the references the sum: both within 0.03 of the
     truth after 1.8 s of rolling (the tyres' force 0.1 m/s^2 x the mass).
     """
@@ -70,7 +71,7 @@ def test_the_loads_tell_a_grade_from_the_start_from_the_offset(sign):
     assert grade_force(a, s) == pytest.approx(g_sin(0.08 * sign), abs=0.03)
     # the same drive without the level share: the road taken flat at the start
     plain = drive(AidParams(), 0.08 * sign, off, 1.8, 0.1)[-1]
-    assert abs(grade_force(AidParams(), plain) - g_sin(0.08 * sign)) > 0.3
+    assert abs(grade_force(AidParams(), plain) - g_sin(0.08 * sign)) > 0.1
 
 
 def test_a_wrong_level_share_moves_the_offset_by_g_over_the_ratio():
@@ -93,16 +94,16 @@ def test_no_level_share_changes_nothing():
     assert not s.loaded and s.off_l == 0.0
 
 
-def _grades(scenario: str, *overlays: str):
-    """The chassis row's grade (``Estimate.grade``) over ``scenario`` and the truth's
-    ``g sin(grade)`` (a constant grade), the samples' times."""
+def _grades(scenario: str, *overlays: str, seed: int | None = None):
+    """The chassis row's grade (``Estimate.grade``) over ``scenario`` (its ``seed``, None: its
+    own) and the truth's ``g sin(grade)`` (a constant grade), the samples' times."""
     from torque_observer.inject import generate
     from torque_observer.observer import Observer
     from torque_observer.replay import replay_samples
     from torque_observer.sim import load_scenario
 
     cfg = car(*overlays)
-    sc = load_scenario(scenario)
+    sc = load_scenario(scenario, None if seed is None else {"seed": seed})
     samples = replay_samples(cfg, generate(sc).messages)
     obs = Observer(cfg)
     t = np.array([s.t for s in samples])
@@ -116,9 +117,12 @@ def _grades(scenario: str, *overlays: str):
 def test_the_8_percent_stops_take_the_grade_from_the_start(scenario):
     """The simulator's 8 % stops (offset 0.19 up, -0.18 down in these seeds): with the car's
     level share the grade the chassis row holds through the braking is the truth's within
-    0.05 m/s^2 (0.005 up, 0.04 down); with the accelerometer alone the start's sum is offset
-    up to its 0.3 bound and the grade misses by 0.1. The torques follow (docs/results.md,
-    "The loads' offset")."""
+    0.05 m/s^2 (0.005 up, 0.04 down); with the accelerometer alone the start's sum is split by
+    the two hypotheses (:func:`.aided.offset_taken`) and the grade misses by 0.09-0.12 (the
+    sensor's offset less the prior's share of the sum). The torques follow (docs/results.md,
+    "The loads' offset"; the worst wheel 0.79 x the accelerometer alone's on the downhill, 0.39
+    when the bound's extreme was taken as offset: "The offset's split without the level
+    share")."""
     t, est, truth = _grades(scenario, "accelerometer", "static-load")
     stop = (t > 1.2) & (t < 4.0)
     assert stop.sum() > 100 and np.abs(est[stop] - truth).max() < 0.05
@@ -126,7 +130,7 @@ def test_the_8_percent_stops_take_the_grade_from_the_start(scenario):
     assert np.abs(plain[stop] - truth).min() > 0.08
     _, loads = run(scenario, "accelerometer", "static-load")
     _, alone = run(scenario, "accelerometer")
-    assert max(pct(loads)) < 0.7 * max(pct(alone)), (pct(loads), pct(alone))
+    assert max(pct(loads)) < 0.85 * max(pct(alone)), (pct(loads), pct(alone))
 
 
 def test_bad_static_loads_name_their_key():
@@ -192,6 +196,20 @@ def test_grade_settling_holds_the_bias_only_while_a_taken_grade_is_learnt():
     early = next(s for s in run_ if math.sqrt(s.k_ss) < 2.0 * la.grade_band)
     assert not early.loaded and grade_settling(la, early, 0.78)
     assert run_[-1].loaded and not grade_settling(la, run_[-1], 0.78)
+
+
+@pytest.mark.slow
+def test_without_the_level_share_a_start_against_the_offsets_sign_takes_the_grade():
+    """Seed 7's downhill stop without the level share: the sensor's offset (+0.19 m/s^2) has
+    the other sign to the grade (-0.79), so the start's sum is -0.59, beyond the offset's bound
+    (0.3) but near it. Taking the bound's extreme as offset held -0.29 of grade through the
+    braking, 0.50 short (before); the two hypotheses' split (:func:`.aided.offset_taken`) takes
+    the offset's posterior mean on a grade, ~0, and the grade held is the truth's within the
+    true offset and the prior's share: within 0.25 (docs/results.md, "The offset's split
+    without the level share")."""
+    t, est, truth = _grades("downhill-stop", "accelerometer", "friction", seed=7)
+    stop = (t > 1.2) & (t < 4.0)
+    assert stop.sum() > 100 and np.abs(est[stop] - truth).max() < 0.25
 
 
 def _start(scenario: str, *overlays: str, seed: int | None = None, until: float = 1.0):

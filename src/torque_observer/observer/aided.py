@@ -159,6 +159,16 @@ CONFIRM_TIME: Final = 0.75
 #: ... and then the band is released over this time [s] (no step in the chassis row's grade);
 #: it comes back as fast once the condition fails.
 RELEASE_TIME: Final = 0.5
+#: Without the car's level load share, the prior probability [-] that the road of a cold start
+#: is flat (its sum of grade and offset the offset within ``offset_sigma``, plus the flat road's
+#: wander ``grade_band``) against a grade of 1 sigma ``grade_prior`` (:func:`offset_taken`):
+#: most starts are on the flat, and a flat start's sum within the bound must stay offset. The
+#: grade the row takes from a sum within the bound is the grade hypothesis' share of it, ``1 -
+#: FLAT_PRIOR`` times a few: 0.95 moved the flat twins' fronts by up to 0.04 % of peak, 0.99 the
+#: icy road's rears by 0.03, 0.999 nothing beyond 0.01 (docs/results.md, "The offset's split
+#: without the level share"). The row's grade from the sum then: ~0 up to 0.3 (2e-4), 0.05 at
+#: 0.35, 0.10 at 0.4, 0.20 at 0.45, 0.43 at 0.5, beyond 0.55 the sum less 0.08 of it.
+FLAT_PRIOR: Final = 0.999
 
 
 @final
@@ -410,7 +420,7 @@ def aided_step(
         if doubt or share_ref != share_ref:
             cap = math.inf
         elif av > a.min_speed:
-            cap = _lock(m, a, cap, h, ax, c, _bounded(off, a.offset_sigma), v, wr, fz, scale)
+            cap = _lock(m, a, cap, h, ax, c, offset_taken(a, off), v, wr, fz, scale)
     # the offset the balance reads the accelerometer with: the one the loads, or the balance
     # itself while coasting, last measured (0 without the loads: the filter's offset may then
     # be grade, the start's sum), held between their measurements: a moving one would put the
@@ -708,7 +718,45 @@ def grade_force(a: AidParams, s: AidState) -> float:
             band += a.grade_rate * math.sqrt(s.held)
     elif _load_grade(a, s):
         band = 0.0
-    return gam - _bounded(gam, band) + s.off - _bounded(s.off, a.offset_sigma)
+    return gam - _bounded(gam, band) + s.off - offset_taken(a, s.off)
+
+
+def flat_posterior(a: AidParams, x: float) -> float:
+    """Without the car's level load share: the probability [-] that the filter's offset ``x``
+    [m/s^2] (the start's sum of grade and offset, taken as offset) is a flat road's (project;
+    docs/design.md s.7, "The start's split without the level share").
+
+    Two hypotheses, :data:`FLAT_PRIOR` for the first: the flat road, the offset uniform within
+    its bound ``b = offset_sigma`` (the sensor's spec) plus the sum's wander ``w = grade_band``;
+    or a grade, the sum normal with the start's prior ``grade_prior`` (grade and offset
+    together) and the same wander."""
+    b, w = a.offset_sigma, a.grade_band
+    r = math.sqrt(2.0) * w
+    flat = 0.25 * (math.erf((x + b) / r) - math.erf((x - b) / r)) / b
+    sd = math.sqrt(a.grade_prior * a.grade_prior + w * w)
+    graded = math.exp(-0.5 * x * x / (sd * sd)) / (math.sqrt(2.0 * math.pi) * sd)
+    p0 = FLAT_PRIOR * flat
+    den = p0 + (1.0 - FLAT_PRIOR) * graded
+    return p0 / den if den > 0.0 else 0.0
+
+
+def offset_taken(a: AidParams, x: float) -> float:
+    """The accelerometer's offset [m/s^2] the chassis row, the friction ceiling and the brake
+    balance's level take from the filter's offset ``x`` (project): with the car's level load
+    share ``x`` within its bound ``offset_sigma`` (the loads split the sum). Without it ``x`` is
+    the start's sum of grade and offset (the road taken flat at the start), split by the two
+    hypotheses' posterior (:func:`flat_posterior`): on the flat road ``x`` within the bound (the
+    rule before); on a grade the offset's posterior mean, ``x b^2 / 3`` over the sum's
+    variance (the uniform offset's variance, ``b^2 / 3``, of the prior's ``grade_prior^2``):
+    ~0, so a sum well beyond the bound is grade but for the prior's share, not grade but for
+    the bound's extreme, whichever sign the true offset has (docs/design.md s.7)."""
+    b = a.offset_sigma
+    if a.loads or b <= 0.0:
+        return _bounded(x, b)
+    q = flat_posterior(a, x)
+    w = a.grade_band
+    k = b * b / 3.0 / (a.grade_prior * a.grade_prior + w * w)
+    return q * _bounded(x, b) + (1.0 - q) * k * x
 
 
 def grade_settling(a: AidParams, s: AidState, gam: float) -> bool:

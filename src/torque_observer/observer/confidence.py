@@ -348,8 +348,9 @@ def confidence(
     # :func:`.aided.grade_force`) is an offset or a grade, not told apart: all of it a grade,
     # a total the row misses and the kinematics put on the wheels by their dF/dvx, is the
     # 2-sigma case (the start on a grade, while it is learnt); where the sum is beyond the
-    # offset's bound the road is not flat and the offset anywhere within the bound: the row's
-    # grade may be off by twice the bound, half the bound more as 1 sigma
+    # offset's bound the road is not flat and the offset anywhere within the bound: the row
+    # takes the offset's posterior mean (:func:`.aided.offset_taken`, ~0), so its grade may be
+    # off by the bound plus what it took as offset, half the bound more as 1 sigma
     untaken = 0.0
     if s.aid is not None and gsum > 0.0:
         un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
@@ -485,7 +486,9 @@ def _split_proven(p: Params, a: AidState) -> float:
     road not flat where the chassis row takes a grade from the offset's bound: the sum's part
     beyond the bound ``offset_sigma`` (the filter's offset beyond it; with the level load share,
     before the loads have measured the offset, the sum), over the flat road's wander
-    ``grade_band``. 0 once the loads have measured the offset (the split is then theirs)."""
+    ``grade_band``. 0 once the loads have measured the offset (the split is then theirs).
+    Without the level share the row takes the offset's posterior mean there
+    (:func:`.aided.offset_taken`), and the sensor's is anywhere within the bound of it."""
     c = p.aid
     if c.loads:
         if a.loaded:
