@@ -34,12 +34,13 @@ road is taken flat at the start, so the start's sum is offset (the grade's rando
 from 0 over ``grade_settle``); a later change of the sum is grade, because the grade walks
 (``grade_rate``) ten times faster than the offset (``offset_rate``). The chassis row takes
 (:func:`grade_force`) the grade beyond ``grade_band`` (the sum's wander on a flat road) plus
-what the offset has beyond its bound ``offset_sigma`` (so a start on a steep grade is grade
-beyond the bound); a grade the kinematics alone confirm for longer than the flat road's pitch
-transients (:func:`_confirm`) is taken whole, and, held through a braking, less its own walk
-since the last reference. A grade from the start within the bound, and an offset that drifts
-during the drive, are not told apart: only a calibrated offset (small ``offset_sigma``) gives
-those.
+what the offset has beyond the offset taken (:func:`offset_taken`: a flat road's or a grade's,
+by their posterior; within its bound ``offset_sigma`` on a flat start, ~0 on a steep grade,
+so that start is grade but for the offset's prior share); a grade the kinematics alone
+confirm for longer than the flat road's pitch transients (:func:`_confirm`) is taken whole,
+and, held through a braking, less its own walk since the last reference. A grade from the
+start within the bound, and an offset that drifts during the drive, are not told apart: only a
+calibrated offset (small ``offset_sigma``) gives those.
 
 With the car's level-road load share (``static_share``, ``transfer``: config
 ``observer.static_load``) the wheel loads split them from the start (:func:`_load_offset`):
@@ -692,8 +693,9 @@ def _witness(
 
 def grade_force(a: AidParams, s: AidState) -> float:
     """The grade term [m/s^2] the chassis row takes: the filter's ``gam`` less a band towards
-    0, plus what the offset ``off`` has beyond its bound ``offset_sigma`` (the sensor's spec: a
-    sum beyond it is a grade, from the start's road taken flat).
+    0, plus what the offset ``off`` has beyond the offset taken (:func:`offset_taken`: within
+    its bound ``offset_sigma``, the sensor's spec, on a flat road; a sum well beyond it is a
+    grade, from the start's road taken flat, and the offset its prior share of it).
 
     The band is ``grade_band`` (on a flat road the sum still wanders by some 0.05 m/s^2: pitch
     transients, the law's error), released once the grade is confirmed (:func:`_confirm`: a
