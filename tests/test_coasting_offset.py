@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from scenario_runs import car
-from torque_observer.observer.aided import free_speed, grade_force
+from torque_observer.observer.aided import grade_force
 from torque_observer.observer.core import _radii
+from torque_observer.observer.drivetrain import free_speed
 
 WHEELS = ("FL", "FR", "RL", "RR")
 REARS = (False, False, True, True)
@@ -48,14 +49,15 @@ def test_the_free_wheels_speed_less_their_rolling_slip_is_the_cars():
         rl, wr = _radii(m, (1.0, 1.0), om, list(fz))
         vref = 0.5 * (wr[2] + wr[3])
         v = free_speed(m, vref, om, tuple(wr), fz, tuple(rl), (1.0, 1.0), REARS,
-                       0.5 * p.drivetrain.feedback_speed, at("dvx_dt", t))
+                       p.drivetrain, at("dvx_dt", t))
         raw.append(vref - at("vx", t))
         corr.append(v - at("vx", t))
     assert np.mean(raw) < -0.012
     assert abs(np.mean(corr)) < abs(np.mean(raw)) / 3.0
     # no reference, no speed
     nan = float("nan")
-    none = free_speed(m, nan, om, tuple(wr), fz, tuple(rl), (1.0, 1.0), REARS, 0.5, 0.0)
+    none = free_speed(m, nan, om, tuple(wr), fz, tuple(rl), (1.0, 1.0), REARS, p.drivetrain,
+                      0.0)
     assert none != none
 
 

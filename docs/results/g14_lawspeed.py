@@ -64,7 +64,7 @@ k = (A[:,0]>=0.3)
 sl = [np.polyfit(A[k,0], A[k,i], 1)[0] for i in (2,3,4,5,6)]
 print("slopes 0.3-1.0 [m/s^2]: v_law meas %+.4f, true omega %+.4f, true radii %+.4f; rear ref %+.4f; filter %+.4f" % tuple(sl))
 # the corrected reference against the law's speed
-from torque_observer.observer.aided import free_speed
+from torque_observer.observer.drivetrain import free_speed
 
 obs = Observer(cfg); rows = []
 for s in replay_samples(cfg, tr.messages):
@@ -77,7 +77,7 @@ for s in replay_samples(cfg, tr.messages):
     meas_true = sfx - m.drag_k*v*abs(v)
     vl = solve(meas_true, wr, fz, v, st.scale)
     vr = 0.5*(wr[2]+wr[3])
-    vc = free_speed(m, vr, tuple(s.omega), tuple(wr), fz, tuple(rl), st.scale, (False, False, True, True), 0.5, at("dvx_dt", s.t))
+    vc = free_speed(m, vr, tuple(s.omega), tuple(wr), fz, tuple(rl), st.scale, (False, False, True, True), obs.params.drivetrain, at("dvx_dt", s.t))
     lawf = [gc._law(m, vc, wr, fz, st.scale)]
     rows.append((vl - v, vr - v, vc - v, (meas_true - gc._law(m, vc, wr, fz, st.scale) + m.drag_k*vc*abs(vc) - m.drag_k*v*abs(v)) ))
 A = np.array(rows).mean(axis=0)

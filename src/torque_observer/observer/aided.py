@@ -59,7 +59,7 @@ from __future__ import annotations
 import math
 from typing import Final, final
 
-from ..model import G, burckhardt, rolling_moment, slip_scale
+from ..model import G, burckhardt, slip_scale
 from .params import AidParams, Floats, VehicleParams
 
 #: Below this wheel surface speed and estimated speed [m/s] the car is taken to stand still.
@@ -273,34 +273,6 @@ def speed_rate(m: VehicleParams, a: AidParams, ax: float, gam: float, off: float
     grade ``gam`` and offset ``off``: the model of the module docstring solved for it,
     ``(ax - offset) / (1 + pitch_gain) - gam - off``."""
     return (ax - a.offset) * (1.0 / (1.0 + m.pitch_gain)) - gam - off
-
-
-def free_speed(
-    m: VehicleParams, vref: float, om: Floats, wr: Floats, fz: Floats, rl: Floats,
-    scale: Floats, fr: tuple[bool, ...], floor: float, acc: float,
-) -> float:
-    """The car's speed [m/s] the free-rolling wheels say (project; docs/design.md s.7, "The
-    free wheels' rolling slip"): ``vref`` [m/s] (NaN: none) is the mean surface speed ``omega
-    Rr`` of the free wheels ``fr`` whose surface speed passes ``floor`` [m/s]; each rolls at
-    the slip its own free-rolling force takes on the law's zero-slip slope, ``Fx = -(M_rr + Iw
-    domega/dt) / Rl`` (rolling resistance, and the wheel's spin-up at the car's ``acc``
-    [m/s^2]), and the car runs at ``omega Rr / (1 + slip)``: ahead of a coasting wheel's surface
-    by ~0.07 % on the simulated car (0.013 m/s at 20 m/s), as the law's forces say."""
-    if vref != vref:
-        return vref
-    total = 0.0
-    n = 0
-    for i in range(4):
-        w: float = wr[i]
-        if fr[i] and (w if w >= 0.0 else -w) > floor:
-            k = (m.c1[i] * m.c2[i] - m.c3[i]) * (scale[0] if i < 2 else scale[1]) * fz[i]
-            r: float = rl[i]
-            if k > 0.0 and r > 0.0:
-                f = -(rolling_moment(om[i], fz[i], r, m.f_r) + m.inertia[i] * acc / r) / r
-                w /= 1.0 + f / k
-            total += w
-            n += 1
-    return total / n if n else vref
 
 
 def aided_step(

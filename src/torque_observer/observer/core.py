@@ -36,7 +36,6 @@ from .aided import (
     AxCheck,
     aided_step,
     check_step,
-    free_speed,
     grade_force,
     grade_settling,
     speed_rate,
@@ -49,7 +48,7 @@ from .balance import level as adapt_level
 from .chassis import speed_step, wheel_terms
 from .confidence import ConfState, confidence
 from .confidence import start as start_confidence
-from .drivetrain import NONE_FREE, LoopStep, free_rolling, speed_loop
+from .drivetrain import NONE_FREE, LoopStep, free_rolling, free_speed, speed_loop
 from .hold import advance, hold
 from .params import Bool4, Floats, Params, Vec4, VehicleParams, WheelTiming
 from .smoother import Smoothed, raw_torques, smooth
@@ -143,8 +142,7 @@ def step(
         if prev is None:
             prev = start(p.aid, s.vx, s.t)
         # the free wheels' speed as the car's: less their rolling slip
-        vref = free_speed(m, loop.vref, om1, wr4, fz4, tuple(rl), scale, free,
-                          0.5 * p.drivetrain.feedback_speed,
+        vref = free_speed(m, loop.vref, om1, wr4, fz4, tuple(rl), scale, free, p.drivetrain,
                           speed_rate(m, p.aid, ax, prev.gam, prev.off))
         new_aid = aided_step(
             m, p.aid, prev, t, h, ax, ax if s.ax is None else s.ax, wr4, fz4, scale, vref,

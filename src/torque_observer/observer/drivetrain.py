@@ -24,8 +24,8 @@ from __future__ import annotations
 import math
 from typing import Final, final
 
-from ..model import G
-from .params import Bool4, DrivetrainParams, Floats, Params
+from ..model import G, rolling_moment
+from .params import Bool4, DrivetrainParams, Floats, Params, VehicleParams
 from .state import LoopState, State
 
 #: Largest slip of a wheel taken as rolling free for the speed feedback.
@@ -87,22 +87,58 @@ def free_rolling(p: Params, s: State, brake: bool | None) -> Bool4:
     return d.undriven if free else NONE_FREE
 
 
+def in_reference(d: DrivetrainParams, free: bool, w: float) -> bool:
+    """Does a wheel of surface speed ``w`` [m/s] count in the speed reference: rolling free
+    (``free``) and read above half ``feedback_speed`` (a wheel the sensor reads (near) 0 on
+    says nothing)."""
+    return free and (w if w >= 0.0 else -w) > 0.5 * d.feedback_speed
+
+
 def reference(
     d: DrivetrainParams, s: State, t: float, wr: Floats, fr: tuple[bool, ...]
 ) -> tuple[float, float]:
     """The free-rolling undriven wheels' speed reference [m/s] (NaN: none now) and since when
     they roll free [s] (inf: they do not). A reference needs free rolling for ``free_delay``
     (a released brake's torque takes its hydraulic lag to vanish), a speed above
-    ``feedback_speed`` and the free wheels within :data:`FREE_SLIP` of each other; a wheel the
-    sensor reads (near) 0 on says nothing."""
+    ``feedback_speed`` and the free wheels within :data:`FREE_SLIP` of each other, of those
+    that count (:func:`in_reference`)."""
     any_free = fr[0] or fr[1] or fr[2] or fr[3]
     t_free = (s.loop.t_free if s.loop.t_free < t else t) if any_free else math.inf
     if any_free and t - t_free >= d.free_delay:
-        ref = [wr[i] for i in range(4) if fr[i] and abs(wr[i]) > 0.5 * d.feedback_speed]
+        ref = [wr[i] for i in range(4) if in_reference(d, fr[i], wr[i])]
         vref = sum(ref) / len(ref) if ref else 0.0
         if abs(vref) > d.feedback_speed and max(ref) - min(ref) < FREE_SLIP * abs(vref):
             return vref, t_free
     return math.nan, t_free
+
+
+def free_speed(
+    m: VehicleParams, vref: float, om: Floats, wr: Floats, fz: Floats, rl: Floats,
+    scale: Floats, fr: tuple[bool, ...], d: DrivetrainParams, acc: float,
+) -> float:
+    """The car's speed [m/s] the free-rolling wheels say (project; docs/design.md s.7, "The
+    free wheels' rolling slip"): ``vref`` [m/s] (NaN: none) is the mean surface speed ``omega
+    Rr`` of the free wheels ``fr`` that count in it (:func:`in_reference`); each
+    rolls at the slip its own free-rolling force takes on the law's zero-slip slope, ``Fx =
+    -(M_rr + Iw domega/dt) / Rl`` (rolling resistance, and the wheel's spin-up at the car's
+    ``acc`` [m/s^2]), and the car runs at ``omega Rr / (1 + slip)``: ahead of a coasting
+    wheel's surface by ~0.07 % on the simulated car (0.013 m/s at 20 m/s), as the law's forces
+    say."""
+    if vref != vref:
+        return vref
+    total = 0.0
+    n = 0
+    for i in range(4):
+        w: float = wr[i]
+        if in_reference(d, fr[i], w):
+            k = (m.c1[i] * m.c2[i] - m.c3[i]) * (scale[0] if i < 2 else scale[1]) * fz[i]
+            r: float = rl[i]
+            if k > 0.0 and r > 0.0:
+                f = -(rolling_moment(om[i], fz[i], r, m.f_r) + m.inertia[i] * acc / r) / r
+                w /= 1.0 + f / k
+            total += w
+            n += 1
+    return total / n if n else vref
 
 
 def speed_loop(
