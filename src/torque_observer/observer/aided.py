@@ -447,12 +447,7 @@ def _balance(
     sv = hv * phv + hb * (pvb * hv + pbb * hb) + rv
     kv = phv / sv
     kg = (pvg * hv + pgb * hb) / sv if ref else 0.0
-    if not ref:
-        kb = 0.0
-    elif hb == 0.0:
-        kb = pvb * hv / sv
-    else:
-        kb = (pvb * hv + pbb * hb) / sv
+    kb = (pvb * hv + pbb * hb) / sv if ref else 0.0
     v -= kv * r
     gam -= kg * r
     off -= kb * r
