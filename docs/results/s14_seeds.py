@@ -27,13 +27,11 @@ import pickle
 from pathlib import Path
 
 import numpy as np
+from sigma_terms import evaluated, replay_pure, sigma_top
 
 from torque_observer import evaluate as ev
-from torque_observer.codec import dbc_path, decode_estimates, load_dbc
-from torque_observer.compiled import load_pure
 from torque_observer.inject import generate
 from torque_observer.metrics import scored_mask
-from torque_observer.replay import run_replay
 from torque_observer.sim import list_scenarios, load_scenario
 
 R = Path(__file__).resolve().parent / "config"
@@ -79,45 +77,25 @@ def traffic(scenario: str, seed: str, cache: Path | None):
 
 def pure_sigma(cfg, samples) -> np.ndarray:
     """Per sample, the sigma (front, rear) of the pure sources fed ``samples``."""
-    core = load_pure("observer.core")
-    conf = load_pure("observer.confidence")
     sig: list = []
 
-    def traced(p, s, c, torque, published):
-        res = conf.confidence(p, s, c, torque, published)
+    def traced(confidence, p, s, c, torque, published):
+        res = confidence(p, s, c, torque, published)
         sig.append(res[1])
         return res
 
-    core.confidence = traced
-    try:
-        obs = core.Observer(cfg)
-        for s in samples:
-            obs.update(s.t, s.omega, s.load, s.brake, s.ax)
-    finally:
-        core.confidence = conf.confidence
+    replay_pure(cfg, samples, traced)
     return np.array(sig)
 
 
 def measure(cfg, scenario: str, tr, pure: bool, dump: bool = False) -> dict[str, list[float]]:
     """The Confidence figures of one run: beyond 2 sigma [%] and RMS sigma / RMS error, per axle
     (front, rear), over the evaluation's scored samples."""
-    sc = tr.scenario
-    samples: list = []
-    ticks: list[int] = []
-    out: list = []
-    run_replay(cfg, tr.messages, out.append, on_sample=samples.append,
-               on_tick=lambda core, pub: ticks.append(len(samples) - 1))
-    db = load_dbc(dbc_path(cfg.can.output_dbc, cfg), "can.output_dbc")
-    dt = sc.vehicle.powertrain.drivetrain
-    undriven = {"fwd": (False, False, True, True), "rwd": (True, True, False, False)}.get(
-        dt, (False, False, False, False))
-    r = ev.align(scenario, scenario, decode_estimates(db, out), tr.truth, undriven, cfg)
+    samples, ticks, r, db = evaluated(cfg, scenario, tr)
     vm = scored_mask(r.t, r.valid, r.degraded)
     sigma = r.sigma
     if pure:
-        top = db.get_message_by_name("EstimateConfidence").get_signal_by_name(
-            "TorqueSigma_Front").maximum
-        sigma = np.minimum(pure_sigma(cfg, samples)[np.array(ticks)], top)
+        sigma = np.minimum(pure_sigma(cfg, samples)[ticks], sigma_top(db))
     err = np.abs(r.torque - r.ref_torque)
     if dump:
         for k in np.flatnonzero(vm):

@@ -48,49 +48,67 @@ def config(overlays):
     return ev.make_config(tree, src)
 
 
-def run(cfg, scenario, seed=None):
-    """The evaluated run, per output row the latest observer sample, and per sample: its
-    time, the terms' variances (2 axles x PARTS), the sigmas (as the output frame clips them),
-    the raw and the published torques."""
-    sc = load_scenario(scenario, {} if seed is None else {"seed": seed})
-    traffic = generate(sc)
+def evaluated(cfg, scenario, traffic):
+    """The run of ``traffic`` (an injector's) through the daemon's replay path, as ``evaluate``
+    scores it: the observer's samples, per output row the latest sample it had, the aligned
+    run (``evaluate.align``) and the output DBC."""
     samples: list = []
     ticks: list[int] = []  # per tick: the latest sample the observer had
     out: list = []
     run_replay(cfg, traffic.messages, out.append, on_sample=samples.append,
                on_tick=lambda core, pub: ticks.append(len(samples) - 1))
     db = load_dbc(dbc_path(cfg.can.output_dbc, cfg), "can.output_dbc")
-    dt = sc.vehicle.powertrain.drivetrain
+    dt = traffic.scenario.vehicle.powertrain.drivetrain
     undriven = {"fwd": (False, False, True, True), "rwd": (True, True, False, False)}.get(
         dt, (False, False, False, False))
     r = ev.align(scenario, scenario, decode_estimates(db, out), traffic.truth, undriven, cfg)
+    assert len(ticks) == len(r.t), (scenario, len(ticks), len(r.t))
+    return samples, np.array(ticks), r, db
+
+
+def sigma_top(db) -> float:
+    """The output frame's range, which clips the sigma (EstimateConfidence: 2000 N m): the
+    evaluation's figures are of the clipped sigma."""
+    return db.get_message_by_name("EstimateConfidence").get_signal_by_name(
+        "TorqueSigma_Front").maximum
+
+
+def replay_pure(cfg, samples, traced) -> None:
+    """Feed ``samples`` to the observer's pure-Python sources, with ``traced(confidence, p, s,
+    c, torque, published)`` standing in for each call of their ``confidence`` (which it is
+    given, to call and return)."""
     core = load_pure("observer.core")
     conf = load_pure("observer.confidence")
-    rows: list = []
-
-    def traced(p, s, c, torque, published):
-        parts: list[float] = []
-        res = conf.confidence(p, s, c, torque, published, parts)
-        rows.append((s.t, parts, res[1], tuple(torque), tuple(published)))
-        return res
-
-    core.confidence = traced
+    core.confidence = lambda *args: traced(conf.confidence, *args)
     try:
         obs = core.Observer(cfg)
         for s in samples:
             obs.update(s.t, s.omega, s.load, s.brake, s.ax)
     finally:
         core.confidence = conf.confidence
+
+
+def run(cfg, scenario, seed=None):
+    """The evaluated run, per output row the latest observer sample, and per sample: its
+    time, the terms' variances (2 axles x PARTS), the sigmas (as the output frame clips them),
+    the raw and the published torques."""
+    traffic = generate(load_scenario(scenario, {} if seed is None else {"seed": seed}))
+    samples, ticks, r, db = evaluated(cfg, scenario, traffic)
+    rows: list = []
+
+    def traced(confidence, p, s, c, torque, published):
+        parts: list[float] = []
+        res = confidence(p, s, c, torque, published, parts)
+        rows.append((s.t, parts, res[1], tuple(torque), tuple(published)))
+        return res
+
+    replay_pure(cfg, samples, traced)
     t = np.array([x[0] for x in rows])
     parts = np.array([x[1] for x in rows]).reshape(len(rows), 2, len(PARTS))
     sig = np.array([x[2] for x in rows])
     raw = np.array([x[3] for x in rows])
     pub = np.array([x[4] for x in rows])
-    assert len(ticks) == len(r.t), (scenario, len(ticks), len(r.t))
-    # the output frame's range clips the sigma (EstimateConfidence: 2000 N m): the evaluation's
-    top = db.get_message_by_name("EstimateConfidence").get_signal_by_name(
-        "TorqueSigma_Front").maximum
-    return r, np.array(ticks), t, parts, np.minimum(sig, top), raw, pub
+    return r, ticks, t, parts, np.minimum(sig, sigma_top(db)), raw, pub
 
 
 def centred_mean(t, x, window):
