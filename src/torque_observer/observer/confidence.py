@@ -85,7 +85,7 @@ import math
 from typing import Final, final
 
 from ..model import G
-from .aided import AidState, grade_force
+from .aided import AidState
 from .params import Floats, Params, Vec4
 from .state import State
 
@@ -353,7 +353,7 @@ def confidence(
     # off by the bound plus what it took as offset, half the bound more as 1 sigma
     untaken = 0.0
     if s.aid is not None and gsum > 0.0:
-        un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
+        un = s.aid.gam + s.aid.off - s.grade
         untaken = 0.5 * (un if un >= 0.0 else -un)
         untaken += 0.5 * p.aid.offset_sigma * _split_proven(p, s.aid)
     pub: Floats = published

@@ -213,7 +213,7 @@ def step(
     t_init = t if (vx if vx >= 0.0 else -vx) < p.low_speed else loop.t_init
     new = State(
         t, tuple(w_new), tuple(tau_new), vx, om1, tuple(us), tuple(forces), tuple(dfdvs), t_init,
-        loop.loop, ax, scale, aid, loop.radius, check, t_brake, split,
+        loop.loop, ax, scale, aid, loop.radius, check, t_brake, split, gam,
     )
     return new, free
 
@@ -288,7 +288,7 @@ def output(
     accel = (fs[0] + fs[1] + fs[2] + fs[3] - p.vehicle.drag_k * s.vx * abs(s.vx)) / p.vehicle.mass
     aid = s.aid
     speed = s.vx if aid is None else aid.vx
-    grade = 0.0 if aid is None else grade_force(p.aid, aid)
+    grade = s.grade
     timing = p.wheel_timing
     if timing.active:
         speed += _reading_lag(timing, s.omega) * _speed_rate(p, s, accel)

@@ -78,14 +78,14 @@ class State(Record):
     """Observer state at sample time ``t``, plus the inputs of that sample (for the hold)."""
 
     _fields = ("t", "w", "tau", "vx", "omega", "u", "force", "dfdv", "t_init", "loop", "ax",
-               "scale", "aid", "radius", "check", "t_brake", "split")
+               "scale", "aid", "radius", "check", "t_brake", "split", "grade")
 
     def __init__(
         self, t: float, w: Floats, tau: Floats, vx: float, omega: Floats, u: Floats,
         force: Floats, dfdv: Floats, t_init: float, loop: LoopState = LOOP_START,
         ax: float | None = None, scale: Floats = (1.0, 1.0), aid: AidState | None = None,
         radius: Floats = (1.0, 1.0), check: AxCheck | None = None,
-        t_brake: float = math.inf, split: float = math.inf,
+        t_brake: float = math.inf, split: float = math.inf, grade: float = 0.0,
     ) -> None:
         self.t = t
         self.w = w  #: estimated wheel speeds [rad/s] (eq. 10/11)
@@ -116,6 +116,9 @@ class State(Record):
         #: the balance's condition holds (:mod:`.balance`; inf: it does not, or none is set;
         #: not NaN, which would make a state unequal to itself)
         self.split = split
+        #: the grade term [m/s^2] the chassis row took for this sample, ``aid``'s
+        #: :func:`.aided.grade_force` (0 without it), kept for the confidence and the estimate
+        self.grade = grade
 
 
 @final
