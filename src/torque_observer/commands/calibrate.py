@@ -6,13 +6,16 @@ Examples::
     torque-observer calibrate run.log --truth run.csv --radius -o calib.yaml --plots calib/
     torque-observer evaluate nominal-braking --overlay calib.yaml
     torque-observer calibrate run.log --truth run.csv --radius-factor --into my-car.yaml
+    torque-observer calibrate run.log --truth run.csv --brake-balance --static-load -o calib.yaml
 
 Prints the fit quality (RMS of the mu residual, R^2, beside the configuration's own law) and the
 run's wheel-speed noise with the observer tuning recommended for it, writes the YAML snippet
 (``-o``, default stdout; ``--into CONFIG`` merges it into an existing configuration, keeping a
 backup: :mod:`torque_observer.config_update`) and, with ``--plots DIR``, the seed's Fig. 3 (mu
 vs slip) and Figs. 6-7 (open-loop model check: the model driven by the known torques vs
-measured).
+measured). ``--brake-balance`` and ``--static-load`` add the car's brake balance and its
+level-road load share and load transfer ratio (:mod:`torque_observer.calibrate_balance`,
+:mod:`torque_observer.calibrate_static`) to the snippet's ``observer:`` mapping.
 
 ``calibrate --logs LOG... --out-dir DIR`` (truths beside the logs) or ``--manifest CSV`` fits
 one law per axle over all the drives, weighted, and each drive's own fit, so that a drive on
@@ -60,6 +63,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="with --brake-balance: the deceleration up to which the split holds "
                         "(e.g. where the car's EBD acts); default: as far as the run saw it "
                         "constant")
+    p.add_argument("--static-load", action="store_true",
+                   help="also measure the car's level-road load share and load transfer ratio "
+                        "(observer.static_load: the front axle's share of the loads where the "
+                        "car is not accelerating, and its move against the tyre force from the "
+                        "reference speed's derivative; the run must be on a level road)")
     p.add_argument("--plots", metavar="DIR", help="write calibrate_fit.png and "
                    "calibrate_open_loop.png here")
     p.add_argument("--open-loop-until", type=float, default=3.0, metavar="M_S",
@@ -73,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
         # one law over many drives (calibrate.fit_drives), each drive's fit beside it
         fleet.refuse(args, "calibrate", LOG=args.log, **{
             "--truth": args.truth, "-o": args.output, "--plots": args.plots,
-            "--brake-balance": args.brake_balance, "--max-decel": args.max_decel})
+            "--brake-balance": args.brake_balance, "--max-decel": args.max_decel,
+            "--static-load": args.static_load})
         if not args.out_dir:
             args._parser.error("--logs/--manifest need --out-dir")
         return fleet.run(args, "calibrate", args.out_dir, options={
@@ -128,6 +137,7 @@ def run(args: argparse.Namespace) -> int:
                f"{' --no-tuning' if args.no_tuning else ''}"
                f"{' --brake-balance' if args.brake_balance else ''}"
                f"{f' --max-decel {args.max_decel:g}' if args.max_decel is not None else ''}"
+               f"{' --static-load' if args.static_load else ''}"
                f" (config {' + '.join([str(base or DEFAULT_CONFIG), *args.overlay])})")
     tuning, n_diff = recommend_tuning(s, args.min_speed)
     balance = None
@@ -135,8 +145,14 @@ def run(args: argparse.Namespace) -> int:
         from ..calibrate_balance import fit_balance
 
         balance = fit_balance(s, cfg, truth, min_speed=args.min_speed, max_decel=args.max_decel)
+    static = None
+    if args.static_load:
+        from ..calibrate_static import fit_static_load
+
+        static = fit_static_load(s, cfg, truth)
     snippet = res.snippet(comment, None if args.no_tuning else tuning,
-                          () if balance is None else balance.snippet_lines())
+                          [*([] if balance is None else balance.snippet_lines()),
+                           *([] if static is None else static.snippet_lines())])
     print(f"fit on {res.n_used} wheel samples: RMS mu residual {res.rms:.4f} "
           f"(front {res.rms_axle[0]:.4f}, rear {res.rms_axle[1]:.4f}), R^2 {res.r2:.4f} "
           f"(front {res.r2_axle[0]:.4f}, rear {res.r2_axle[1]:.4f}); the configured law: "
@@ -152,7 +168,11 @@ def run(args: argparse.Namespace) -> int:
               f"{cfg.observer.smoothing_band:g})", file=sys.stderr)
     if balance is not None:
         print("\n".join(balance.summary()), file=sys.stderr)
-        # the configuration's own checks, with their key paths (observer.brake_balance.*)
+    if static is not None:
+        print("\n".join(static.summary()), file=sys.stderr)
+    if balance is not None or static is not None:
+        # the configuration's own checks, with their key paths (observer.brake_balance.*,
+        # observer.static_load.*)
         parse_config(merge_tree(tree, yaml.safe_load(snippet)), f"{source} + the snippet")
     check_trust(res, quality)
     if args.output:

@@ -1,0 +1,135 @@
+"""``calibrate --static-load`` measures the simulated car's level-road load share and load
+transfer ratio from its brake-release run: against the simulator's own front weight, CG height
+and wheelbase, not the observer's output."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from torque_observer.calibrate import read_log_inputs, read_truth_csv, reading_lags, samples_from
+from torque_observer.calibrate_static import SHARE_FLOOR, TRANSFER_FLOOR, fit_static_load
+from torque_observer.cli import main
+from torque_observer.config import DEFAULT_CONFIG, load_config
+from torque_observer.errors import CalibrationError
+from torque_observer.inject import generate, write_log, write_truth_csv
+from torque_observer.sim import load_scenario
+
+
+def _write(d: Path, scenario: str, overrides: dict[str, Any] | None = None
+           ) -> tuple[Path, Path, float, float]:
+    """``(log, truth CSV, the car's front weight share, its CG height over wheelbase)``."""
+    sc = load_scenario(scenario, overrides)
+    traffic = generate(sc)
+    write_log(traffic, d / f"{scenario}.log")
+    write_truth_csv(traffic, d / f"{scenario}.csv")
+    ch = sc.vehicle.chassis
+    ratio = ch.cg_height / ch.wheelbase
+    return d / f"{scenario}.log", d / f"{scenario}.csv", ch.front_weight, ratio
+
+
+@pytest.fixture(scope="module")
+def release(tmp_path_factory) -> tuple[Path, Path, float, float]:
+    return _write(tmp_path_factory.mktemp("static"), "brake-release")
+
+
+def _samples(log: Path, truth_csv: Path):
+    cfg = load_config(DEFAULT_CONFIG)
+    t, omega, load = read_log_inputs(cfg, log)
+    truth = read_truth_csv(truth_csv)
+    return cfg, samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega)), truth
+
+
+def test_the_share_and_the_ratio_are_the_simulators_within_their_sigma(release):
+    log, csv, front, ratio = release
+    assert (front, ratio) == pytest.approx((0.60, 0.55 / 2.6))  # docs/results.md compares
+    cfg, s, truth = _samples(log, csv)
+    res = fit_static_load(s, cfg, truth)
+    # the loads carry 20 N of noise per sensor and the pitch mode's rebound after each release:
+    # the corrected share averages to the car's front weight well inside the stated floor
+    assert abs(res.front_share - front) <= 0.001
+    assert abs(res.front_share - front) <= res.sigma
+    assert res.sigma >= SHARE_FLOOR
+    assert abs(res.transfer - ratio) <= 0.02 * ratio
+    assert abs(res.transfer - ratio) <= res.transfer_sigma
+    assert res.transfer_sigma >= TRANSFER_FLOOR * res.transfer
+    assert res.n_quiet >= 100 and res.n_force >= 100
+    # the run brakes and accelerates: the force spans both signs
+    assert res.force[0] < -3.0 and res.force[1] > 1.0
+    # the pitch mode explains the rebound the quasi-static relation leaves
+    assert res.residual < 0.5 * res.quasi_static_residual
+
+
+def test_cli_writes_the_static_load_into_the_snippet_and_the_config_reads_it(
+        release, tmp_path, capsys):
+    log, csv, front, ratio = release
+    out = tmp_path / "calibrated.yaml"
+    rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    snippet = yaml.safe_load(out.read_text(encoding="utf-8"))
+    sl = snippet["observer"]["static_load"]
+    assert set(sl) == {"front_share", "sigma", "transfer", "transfer_sigma"}
+    assert abs(sl["front_share"] - front) <= sl["sigma"]
+    assert abs(sl["transfer"] - ratio) <= sl["transfer_sigma"]
+    assert "theta" in snippet["observer"]  # the tuning keeps its place beside it
+    assert "static load on " in err and "load transfer on " in err
+    # the snippet merges into the car's configuration as every overlay does, every key intact
+    got = load_config(DEFAULT_CONFIG, [out]).observer.static_load
+    assert got is not None
+    assert (got.front_share, got.sigma, got.transfer, got.transfer_sigma) == (
+        sl["front_share"], sl["sigma"], sl["transfer"], sl["transfer_sigma"])
+
+
+def test_a_run_that_never_stops_accelerating_is_refused(tmp_path, capsys):
+    # the brake-release car braked lightly from the start to the end: no quiet sample
+    log, csv, _, _ = _write(tmp_path, "brake-release", {
+        "duration": 5.0, "driver": {"pedal": [[0, 60], [5, 60]], "throttle": [[0, 0], [5, 0]]}})
+    cfg, s, truth = _samples(log, csv)
+    with pytest.raises(CalibrationError, match="samples not accelerating"):
+        fit_static_load(s, cfg, truth)
+    rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load"])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    assert out == ""  # no snippet, no number
+    assert "static load: only 0 samples not accelerating (need 40" in err
+
+
+def test_a_run_without_a_tyre_force_is_refused(tmp_path, capsys):
+    # coasting only: the share is there, the load transfer is not
+    log, csv, _, _ = _write(tmp_path, "brake-release", {
+        "driver": {"pedal": [[0, 0], [9, 0]], "throttle": [[0, 0], [9, 0]]}})
+    cfg, s, truth = _samples(log, csv)
+    with pytest.raises(CalibrationError, match="of tyre force"):
+        fit_static_load(s, cfg, truth)
+    rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load"])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    assert out == ""
+    assert "static load: only 0 samples beyond 1 m/s^2 of tyre force" in err
+
+
+def test_fleet_calibration_refuses_the_static_load(release, tmp_path, capsys):
+    log, _, _, _ = release
+    with pytest.raises(SystemExit) as exc:
+        main(["calibrate", "--logs", str(log), "--out-dir", str(tmp_path / "fleet"),
+              "--static-load"])
+    assert exc.value.code == 2
+    assert "--static-load" in capsys.readouterr().err
+
+
+def test_into_merges_the_static_load_into_a_users_file(release, tmp_path, capsys):
+    pytest.importorskip("ruamel.yaml")
+    log, csv, front, ratio = release
+    mine = tmp_path / "my-car.yaml"
+    mine.write_text("# my car\n" + DEFAULT_CONFIG.read_text(encoding="utf-8"), encoding="utf-8")
+    rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load", "--into", str(mine)])
+    assert rc == 0, capsys.readouterr().err
+    assert mine.read_text(encoding="utf-8").startswith("# my car\n")
+    got = load_config(mine).observer.static_load
+    assert got is not None
+    assert abs(got.front_share - front) <= got.sigma
+    assert abs(got.transfer - ratio) <= got.transfer_sigma
