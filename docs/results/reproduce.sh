@@ -17,6 +17,9 @@ cat $R/calibration/calibrate.txt
 # the car's brake balance from the same run (docs/design.md s.7, "The brake balance"): the share
 # and sigma measured; max_decel stated, the simulator's brakes have no EBD
 torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor --no-tuning --brake-balance --max-decel 10 -o $R/config/brake-balance-calibrated.yaml > $R/calibration/calibrate-balance.txt 2>&1
+# the car's level-road load share and h/L from the same run (docs/design.md s.7, "The loads'
+# offset", "Measured by calibrate")
+torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor --no-tuning --static-load -o $R/config/static-load-calibrated.yaml > $R/calibration/calibrate-static.txt 2>&1
 # the same run fitted with R0 instead of the factor, and with no radius term (fit figures only)
 torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius -o build/calib/calibrated-radius.yaml > $R/calibration/calibrate-radius.txt 2>&1
 torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv -o build/calib/calibrated-no-radius.yaml > $R/calibration/calibrate-no-radius.txt 2>&1

@@ -14,7 +14,7 @@ Savitzky-Golay derivative (:data:`DERIV_WINDOW`) on the truth table's own grid; 
 measured loads' (the daemon's input path, as the tyre fit reads them).
 
 The body's pitch mode carries the load transfer with an overshoot and a rebound that last about a
-second after every step of force (1.2 Hz, ~30 % overshoot on the simulated car): a run of
+second after every step of force (fitted 1.37 Hz, damping 0.4 on the simulated car): a run of
 braking and releases has little time where the share is the quasi-static one. So the share is
 fitted against ``y``, the force ``u`` through the suspension's response
 ``H(s) = (w^2 + 2 z w s) / (s^2 + 2 z w s + w^2)`` (a spring and damper carry the load: unit

@@ -10,13 +10,14 @@ from typing import Any
 import pytest
 import yaml
 
-from torque_observer.calibrate import read_log_inputs, read_truth_csv, reading_lags, samples_from
 from torque_observer.calibrate_static import SHARE_FLOOR, TRANSFER_FLOOR, fit_static_load
 from torque_observer.cli import main
 from torque_observer.config import DEFAULT_CONFIG, load_config
 from torque_observer.errors import CalibrationError
 from torque_observer.inject import generate, write_log, write_truth_csv
 from torque_observer.sim import load_scenario
+
+from .test_calibrate_balance import _samples
 
 
 def _write(d: Path, scenario: str, overrides: dict[str, Any] | None = None
@@ -34,13 +35,6 @@ def _write(d: Path, scenario: str, overrides: dict[str, Any] | None = None
 @pytest.fixture(scope="module")
 def release(tmp_path_factory) -> tuple[Path, Path, float, float]:
     return _write(tmp_path_factory.mktemp("static"), "brake-release")
-
-
-def _samples(log: Path, truth_csv: Path):
-    cfg = load_config(DEFAULT_CONFIG)
-    t, omega, load = read_log_inputs(cfg, log)
-    truth = read_truth_csv(truth_csv)
-    return cfg, samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega)), truth
 
 
 def test_the_share_and_the_ratio_are_the_simulators_within_their_sigma(release):
@@ -84,32 +78,25 @@ def test_cli_writes_the_static_load_into_the_snippet_and_the_config_reads_it(
         sl["front_share"], sl["sigma"], sl["transfer"], sl["transfer_sigma"])
 
 
-def test_a_run_that_never_stops_accelerating_is_refused(tmp_path, capsys):
-    # the brake-release car braked lightly from the start to the end: no quiet sample
-    log, csv, _, _ = _write(tmp_path, "brake-release", {
-        "duration": 5.0, "driver": {"pedal": [[0, 60], [5, 60]], "throttle": [[0, 0], [5, 0]]}})
+@pytest.mark.parametrize(("driver", "duration", "match", "message"), [
+    # braked lightly from the start to the end: no quiet sample
+    ({"pedal": [[0, 60], [5, 60]], "throttle": [[0, 0], [5, 0]]}, 5.0,
+     "samples not accelerating", "static load: only 0 samples not accelerating (need 40"),
+    # coasting only: the share is there, the load transfer is not
+    ({"pedal": [[0, 0], [9, 0]], "throttle": [[0, 0], [9, 0]]}, 9.0,
+     "of tyre force", "static load: only 0 samples beyond 1 m/s^2 of tyre force"),
+], ids=["always-braking", "coasting-only"])
+def test_a_run_without_the_needed_samples_is_refused(tmp_path, capsys, driver, duration, match,
+                                                     message):
+    log, csv, _, _ = _write(tmp_path, "brake-release", {"duration": duration, "driver": driver})
     cfg, s, truth = _samples(log, csv)
-    with pytest.raises(CalibrationError, match="samples not accelerating"):
+    with pytest.raises(CalibrationError, match=match):
         fit_static_load(s, cfg, truth)
     rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load"])
     out, err = capsys.readouterr()
     assert rc == 1
     assert out == ""  # no snippet, no number
-    assert "static load: only 0 samples not accelerating (need 40" in err
-
-
-def test_a_run_without_a_tyre_force_is_refused(tmp_path, capsys):
-    # coasting only: the share is there, the load transfer is not
-    log, csv, _, _ = _write(tmp_path, "brake-release", {
-        "driver": {"pedal": [[0, 0], [9, 0]], "throttle": [[0, 0], [9, 0]]}})
-    cfg, s, truth = _samples(log, csv)
-    with pytest.raises(CalibrationError, match="of tyre force"):
-        fit_static_load(s, cfg, truth)
-    rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load"])
-    out, err = capsys.readouterr()
-    assert rc == 1
-    assert out == ""
-    assert "static load: only 0 samples beyond 1 m/s^2 of tyre force" in err
+    assert message in err
 
 
 def test_fleet_calibration_refuses_the_static_load(release, tmp_path, capsys):
@@ -133,3 +120,18 @@ def test_into_merges_the_static_load_into_a_users_file(release, tmp_path, capsys
     assert got is not None
     assert abs(got.front_share - front) <= got.sigma
     assert abs(got.transfer - ratio) <= got.transfer_sigma
+
+
+def test_the_committed_calibrated_static_load_is_the_simulators():
+    """docs/results/config/static-load-calibrated.yaml (written by reproduce.sh step 1, the
+    command of docs/results.md "The level load share, calibrated") against the default car's
+    front weight, CG height and wheelbase."""
+    from torque_observer.sim.params import ChassisParams
+
+    repo = Path(__file__).resolve().parents[2]
+    over = repo / "docs" / "results" / "config" / "static-load-calibrated.yaml"
+    sl = load_config(repo / "config" / "simulated-car.yaml", [over]).observer.static_load
+    assert sl is not None
+    ch = ChassisParams()
+    assert abs(sl.front_share - ch.front_weight) <= sl.sigma
+    assert abs(sl.transfer - ch.cg_height / ch.wheelbase) <= sl.transfer_sigma
