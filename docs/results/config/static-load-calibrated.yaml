@@ -1,4 +1,4 @@
-# torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor --no-tuning --static-load (config /work/wt/c15/config/default.yaml)
+# torque-observer calibrate build/calib/brake-release.log --truth build/calib/brake-release.csv --radius-factor --no-tuning --static-load (config /work/main/config/default.yaml)
 # fit: RMS mu residual 0.0210 (uncalibrated 0.0925), R^2 0.9942 (uncalibrated 0.8861), 2580 wheel samples
 vehicle:
   rolling_radius_factor: 0.3368  # Rr = R0 - factor Fz/kz (eq. 4)
