@@ -1,7 +1,7 @@
 #!/bin/sh
 # p14_seeds.sh WORKTREE OUTDIR [extra evaluate args...]
 # uphill/downhill stops with ax and the friction aid (the `lock` run), WITHOUT the level share,
-# six seeds plus their flat twins. Summarise with: python3 /work/wt/tools/sumseeds.py OUTDIR
+# six seeds plus their flat twins. Summarise with: python docs/results/seeds_sum.py OUTDIR
 wt=$1; out=$2; shift 2
 cd "$wt" || exit 1
 R=docs/results; B="--no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml"

@@ -3,7 +3,7 @@
 
     python docs/results/u15_nm.py OUTDIR [OUTDIR ...]
 
-OUTDIR is what ``/work/wt/tools/seeds.sh`` writes (``SEED-grade``, ``SEED-flat`` for seeds 7 8
+OUTDIR is what ``docs/results/seeds_grade.sh`` writes (``SEED-grade``, ``SEED-flat`` for seeds 7 8
 11 21 31 41, each with ``metrics.json``). Per scenario and road, the means over the six seeds of
 the torque MAE [N m] and of each wheel's peak |truth torque| [N m], front (FL FR) and rear (RL RR),
 the usual % of the run's own peak, and the MAE as % of the flat twin's peak (the same N m on one

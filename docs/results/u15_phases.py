@@ -6,7 +6,7 @@ the figures of docs/results.md "The uphill stop's rears, per phase".
     python docs/results/u15_phases.py --overlay calibrated-lag --overlay wheel-speed-lag
 
 Each run is ``evaluate``'s (the daemon's replay path, the established samples of
-``metrics.established_mask``), with the overlays of ``/work/wt/tools/seeds.sh``: docs/results/config
+``metrics.established_mask``), with the overlays of ``docs/results/seeds_grade.sh``: docs/results/config
 ``calibrated``, ``tuning``, ``accelerometer`` and ``static-load`` on the default configuration,
 the tyre law not matched to the scenario's surface. For the grade stop and its flat twin
 (``flat-road.yaml``: ``grade: 0``) it prints, per phase of the established samples, each wheel's
@@ -33,7 +33,7 @@ OVER = REPO / "docs" / "results" / "config"
 PHASES = ("coast", "onset", "sustained", "below 7")
 
 
-#: further docs/results/config overlays by name (``--overlay``), merged after seeds.sh's
+#: further docs/results/config overlays by name (``--overlay``), merged after seeds_grade.sh's
 EXTRA: list[str] = []
 
 

@@ -4,7 +4,7 @@ stops and their flat twins: the figures of docs/results.md "The uphill stop's re
     python docs/results/u15_terms.py [--scenario uphill-stop] [--seeds 7 8 11 21 31 41] [--flat]
     python docs/results/u15_terms.py --overlay calibrated-lag --overlay wheel-speed-lag
 
-The car and overlays are ``seeds.sh``'s (default configuration with docs/results/config
+The car and overlays are ``seeds_grade.sh``'s (default configuration with docs/results/config
 ``calibrated``, ``tuning``, ``accelerometer``, ``static-load``). Each wheel-speed sample of the
 daemon's replay path goes to an :class:`~torque_observer.observer.Observer`; over its established
 samples (``metrics.established_mask`` on the observer's own valid/degraded flags) the error of
