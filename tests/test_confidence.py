@@ -24,6 +24,7 @@ from scenario_runs import car
 from torque_observer.config import parse_config, read_yaml
 from torque_observer.evaluate import Metrics, compute_metrics, run_scenario
 from torque_observer.merge import merge
+from torque_observer.metrics import scored_mask
 from torque_observer.model import WHEELS
 
 pytestmark = pytest.mark.slow
@@ -130,6 +131,47 @@ def test_at_low_speed_the_published_rates_noise_is_not_a_lag():
     m = compute_metrics(run_scenario("low-speed-stop", cfg, overrides={"seed": 31}))
     assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
     assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
+
+
+@pytest.mark.parametrize("seed", [None, 31])
+def test_with_the_level_load_share_the_grade_is_what_the_loads_measured(seed):
+    """The low-speed stop with the accelerometer, the friction scale and the car's level load
+    share (the `lock` run with ``static-load.yaml``), on its own seed and seed 31: its scored
+    samples are the first second's 4.1 m/s coast, where the loads measure the accelerometer's
+    offset. The grade term took the filter's grade sigma plus a fixed share of the offset's
+    bound, and half the measured offset as a grade the row might miss: 3.09 and 3.57 x the
+    front's RMS error before. Once the loads have measured it, the filter's grade variance
+    (its offset's not below the level share's own error); before, the sum's variance (the row
+    takes the sum beyond the bound; the split is the untaken term's): sigma within 3 x the
+    RMS error, at most 5 % beyond 2 sigma (docs/design.md s.7, "The grade the loads
+    measured")."""
+    tree = read_yaml(CAR)
+    for name in (*SEEN["lock"], "static-load"):
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    over = None if seed is None else {"seed": seed}
+    m = compute_metrics(run_scenario("low-speed-stop", cfg, overrides=over))
+    assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
+    assert all(1.0 / 3.0 <= r <= 3.0 for r in m.sigma_ratio), m.sigma_ratio
+
+
+def test_a_loop_still_settling_is_covered():
+    """Worn front tyres with a wheel-speed radius error, the accelerometer, the friction scale
+    and the level load share: in the start's first second the drivetrain loop's bias is still
+    moving towards the worn fronts' force (its rate state -9 to -2 kN/s) and the fronts read
+    45-77 N m off against a sigma of 24-37 (the grade term held some of it by chance). The
+    loop's lag, its rate over its natural frequency per driven wheel, covers them: at most
+    5 % of the front's errors beyond 2 sigma in the first 1.5 s (docs/design.md s.7, "The
+    grade the loads measured")."""
+    tree = read_yaml(CAR)
+    for name in (*SEEN["lock"], "static-load"):
+        tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
+    cfg = parse_config(tree, str(CAR))
+    r = run_scenario("worn-front-radius", cfg)
+    k = scored_mask(r.t, r.valid, r.degraded) & (r.t <= 1.5)
+    err = np.abs(r.torque - r.ref_torque)[k][:, :2]
+    share = 100.0 * float(np.mean(err > 2.0 * r.sigma[k][:, :1]))
+    assert share <= 5.0, share
 
 
 def test_without_the_accelerometer_the_rear_is_not_the_fronts_scale():

@@ -31,6 +31,13 @@ from these sources, taken as independent (docs/design.md s.7):
   an offset or a grade, half of it 1 sigma, spread by ``dF/dvx``; where the sum is beyond the
   offset's bound, which proves the road not flat, half the bound more: the sensor's offset is
   then anywhere within it, and the row's grade up to twice the bound off, :func:`_split_proven`);
+  with the car's level load share (``observer.static_load``) the loads split the sum: once they
+  have measured the offset (``loaded``) the filter's grade variance alone, its offset's variance
+  not below the level share's own error (``G sigma / transfer``: a bias, which no window of
+  references averages away), and the untaken part less the offset the loads measured (an
+  offset, not a grade); before, the row takes the sum beyond the offset's bound, not the
+  filter's grade: the sum's own variance, the split within the bound the untaken part's
+  (docs/design.md s.7, "The grade the loads measured");
   without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
   bias holds the grade only while it has one); without it and with the brake balance, the
@@ -53,7 +60,11 @@ from these sources, taken as independent (docs/design.md s.7):
   (at low speed, ~1 tooth per sample, the smoother's step is mostly the noise); without the
   accelerometer, for :data:`ONSET_TIME` after the brake comes on, the undriven axle's rate is
   at least the driven axle's (times :data:`ONSET_SHARE` for an undriven rear): the pedal acts
-  on both, and a slow ramp reaches the undriven estimate late;
+  on both, and a slow ramp reaches the undriven estimate late; on the driven wheels, the
+  drivetrain loop's own lag: its bias's rate state over its natural frequency
+  ``speed_feedback``, per driven wheel (``Rl |dB/dt| / (wn n_driven)``: while the bias still
+  moves towards the driven axle's force, a start on worn tyres, the torques are behind it; ~0
+  once the loop has settled);
 * **the driven law's scale error** on the undriven axle in braking, without the accelerometer:
   the slope of the loop's bias against the driven axle's force while the loop ran
   (:func:`_slope`), times the driven axle's force, spread as the held bias
@@ -85,7 +96,7 @@ import math
 from typing import Final, final
 
 from ..model import G
-from .aided import AidState, grade_force
+from .aided import AidState, grade_force, offset_taken
 from .params import Floats, Params, Vec4
 from .state import State
 
@@ -325,6 +336,14 @@ def confidence(
             fit = _fit(fit, h, law + s.loop.bias, s.loop.bias)
         slope = _slope(fit, d.friction_force * m.mass * G)
     lag = 2.0 / p.theta
+    # the drivetrain loop's own lag: while its bias still moves towards the driven axle's
+    # force (its rate state, the speed error integrated), it is behind that force by about
+    # the rate over the loop's natural frequency, shared by the driven wheels (a start on
+    # worn tyres: -9 kN/s, 50-80 N m on each front; ~0 once it has settled)
+    loop_f = 0.0
+    if d.speed_feedback > 0.0 and d.n_driven > 0:
+        br = s.loop.bias_rate
+        loop_f = (br if br >= 0.0 else -br) / (d.speed_feedback * d.n_driven)
     # the smoother's lag behind a ramp (its time constant times the rate, up to its band)
     tau_s = p.smoother.time_constant if seen else 0.0
     band_s = p.smoother.band
@@ -354,6 +373,9 @@ def confidence(
     untaken = 0.0
     if s.aid is not None and gsum > 0.0:
         un = s.aid.gam + s.aid.off - grade_force(p.aid, s.aid)
+        if p.aid.loads and s.aid.loaded:
+            # the offset the loads measured is an offset, not a grade the row misses
+            un -= offset_taken(p.aid, s.aid.off)
         untaken = 0.5 * (un if un >= 0.0 else -un)
         untaken += 0.5 * p.aid.offset_sigma * _split_proven(p, s.aid)
     pub: Floats = published
@@ -432,6 +454,9 @@ def confidence(
             r_pub = r_pub if r_pub >= 0.0 else -r_pub
             lag_s = tau_s * r_pub
             e_lag = lag * r_pub + (lag_s if lag_s < band_s else band_s)
+            if loop_f > 0.0 and d.driven[i]:
+                e_loop = rl * loop_f
+                e_lag = math.sqrt(e_lag * e_lag + e_loop * e_loop)
             e_held = rl * held_f * (fx if fx >= 0.0 else -fx)
             if split_known:
                 # (its law part the balance splits right: only its grade's share stays)
@@ -474,8 +499,22 @@ def confidence(
 
 def _grade_sigma(p: Params, s: State) -> float:
     """1 sigma [m/s^2] of the grade term the chassis row may have wrong."""
-    if s.aid is not None:
-        return math.sqrt(s.aid.p_gg) + p.confidence.offset_share * p.aid.offset_sigma
+    a = s.aid
+    if a is not None:
+        if p.aid.loads and a.loaded:
+            # the loads have measured the offset: the filter's grade variance carries its
+            # uncertainty (the references hold the sum), but for the level share's own error,
+            # a bias no window of references averages away: the offset's variance not below it
+            bias = G * p.aid.static_share_sigma / p.aid.transfer
+            lack = bias * bias - a.p_bb
+            return math.sqrt(a.p_gg + (lack if lack > 0.0 else 0.0))
+        if p.aid.loads:
+            # before the loads have measured it the row takes the sum beyond the offset's
+            # bound (:func:`.aided.grade_force`), not the filter's grade: its error is the sum's
+            # own and the split within the bound, which the untaken term counts
+            v = a.p_gg + 2.0 * a.p_gb + a.p_bb
+            return math.sqrt(v if v > 0.0 else 0.0)
+        return math.sqrt(a.p_gg) + p.confidence.offset_share * p.aid.offset_sigma
     age = s.t - s.loop.t_ref
     c = p.confidence
     return c.grade_error * (age / c.reference_age if age < c.reference_age else 1.0)
