@@ -143,8 +143,8 @@ def test_with_the_level_load_share_the_grade_is_what_the_loads_measured(seed):
     front's RMS error before. Once the loads have measured it, the filter's grade variance
     (its offset's not below the level share's own error); before, the sum's variance (the row
     takes the sum beyond the bound; the split is the untaken term's): sigma within 3 x the
-    RMS error, at most 5 % beyond 2 sigma (docs/design.md s.7, "The grade the loads
-    measured")."""
+    RMS error, at most 5 % beyond 2 sigma (docs/design.md s.7, "The grade the loads measured,
+    and the loop's own lag")."""
     tree = read_yaml(CAR)
     for name in (*SEEN["lock"], "static-load"):
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))
@@ -161,8 +161,8 @@ def test_a_loop_still_settling_is_covered():
     moving towards the worn fronts' force (its rate state -9 to -2 kN/s) and the fronts read
     45-77 N m off against a sigma of 24-37 (the grade term held some of it by chance). The
     loop's lag, its rate over its natural frequency per driven wheel, covers them: at most
-    5 % of the front's errors beyond 2 sigma in the first 1.5 s (docs/design.md s.7, "The
-    grade the loads measured")."""
+    5 % of the front's errors beyond 2 sigma in the first 1.5 s (7.1 % before; docs/design.md
+    s.7, "The grade the loads measured, and the loop's own lag")."""
     tree = read_yaml(CAR)
     for name in (*SEEN["lock"], "static-load"):
         tree = merge(tree, read_yaml(OVERLAYS / f"{name}.yaml"))

@@ -37,7 +37,7 @@ from these sources, taken as independent (docs/design.md s.7):
   references averages away), and the untaken part less the offset the loads measured (an
   offset, not a grade); before, the row takes the sum beyond the offset's bound, not the
   filter's grade: the sum's own variance, the split within the bound the untaken part's
-  (docs/design.md s.7, "The grade the loads measured");
+  (docs/design.md s.7, "The grade the loads measured, and the loop's own lag");
   without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
   bias holds the grade only while it has one); without it and with the brake balance, the
