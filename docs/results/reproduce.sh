@@ -81,6 +81,8 @@ torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml 
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance-calibrated.yaml -o $R/aiding/balance --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance-wrong.yaml -o $R/aiding/balance-wrong --no-plots
 torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/brake-balance-calibrated.yaml -o $R/aiding/balance-noax --no-plots
+#     the same as balance, with the car's level load share as calibrate --static-load measured it
+torque-observer evaluate --no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/friction.yaml --overlay $R/config/brake-balance-calibrated.yaml --overlay $R/config/static-load-calibrated.yaml -o $R/aiding/balance-level --no-plots
 # the 8 % stops against their flat twins (docs/results.md "The grade stops against their flat twins")
 B="--no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml"
 for L in "" "--overlay $R/config/static-load.yaml"; do
