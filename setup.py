@@ -53,10 +53,24 @@ class OptionalBuildExt(build_ext):
             _remove_stale_extensions()
 
 
+def _in_tree_build() -> bool:
+    """Does this build install from the source tree (``pip install -e``: setuptools'
+    ``editable_wheel``; ``setup.py develop``; ``build_ext --inplace``)? Only then are the
+    source tree's extensions this build's. A wheel, sdist or metadata build (``pip wheel .``,
+    ``bdist_wheel``, ``egg_info``) leaves them alone: they are the checkout's editable
+    install, not the wheel's."""
+    argv = sys.argv[1:]
+    return ("editable_wheel" in argv or "develop" in argv
+            or ("build_ext" in argv and ("--inplace" in argv or "-i" in argv)))
+
+
 def _remove_stale_extensions() -> None:
     """Delete an earlier build's extensions from the source tree (an editable install puts
-    them there): left beside the ``.py`` sources they would be imported in their place, an
-    older observer than the source, after a build that fell back to pure Python."""
+    them there), for an in-tree build only (:func:`_in_tree_build`): left beside the ``.py``
+    sources they would be imported in their place, an older observer than the source, after a
+    build that fell back to pure Python."""
+    if not _in_tree_build():
+        return
     src = os.path.join(_HERE, "src")
     for module in [*_GROUP, "torque_observer__mypyc"]:
         stem = os.path.join(src, *module.split("."))

@@ -32,13 +32,22 @@ print(json.dumps({"package": torque_observer.__file__, "config": str(DEFAULT_CON
 """
 
 
+def _extensions() -> list[Path]:
+    """The checkout's compiled extensions (the editable install's, beside the sources)."""
+    return sorted((REPO / "src").rglob("*.so")) + sorted((REPO / "src").rglob("*.pyd"))
+
+
 def test_an_installed_wheel_finds_its_data_without_a_checkout(tmp_path):
     import json
 
+    built = _extensions()
     env = dict(os.environ, TORQUE_OBSERVER_PURE="1")  # the data, not the compiler, is tested
     subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
                     str(tmp_path / "dist"), str(REPO)], check=True, env=env, cwd=tmp_path,
                    timeout=600)
+    # a pure wheel build leaves the checkout's compiled install as it was (it once deleted it,
+    # and every test after this one ran pure Python)
+    assert _extensions() == built
     (wheel,) = (tmp_path / "dist").glob("torque_observer-*.whl")
     site = tmp_path / "site"
     with zipfile.ZipFile(wheel) as z:
