@@ -112,6 +112,29 @@ def test_a_grade_from_the_start_is_grade_but_for_the_offsets_prior_share(sign, a
     assert grade_force(a, s) == pytest.approx(g_sin(0.08 * sign), abs=miss + 0.02)
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("against", [True, False])
+def test_with_the_level_share_the_start_before_the_loads_is_split_the_same(sign, against):
+    """With the car's level load share the loads measure the offset, but not before their
+    windows have run (here 0.46 s; the test's loads, constant, would then read a level road,
+    so only the states before are looked at). Until then the start's sum is split as without
+    them (:func:`.aided.grade_force`): a sum well
+    beyond the offset's bound is grade but for the offset's prior share, so the chassis row's
+    grade is off by about the true offset, not by the bound's extreme (0.45 here with the
+    offset against the grade: the uphill stop's first second, "The grade stops against a
+    pedal twin")."""
+    a = AidParams(static_share=0.5)
+    off = (-0.15 if against else 0.15) * sign
+    before = [s for t, s in drive(a, lambda t: 0.08 * sign, lambda t: off, 1.0) if not s.loaded]
+    s = before[-1]
+    assert a.loads and len(before) >= 30
+    total = g_sin(0.08 * sign) + off / 1.03
+    assert s.gam + s.off == pytest.approx(total, abs=0.02)
+    k = a.offset_sigma ** 2 / 3.0 / (a.grade_prior ** 2 + a.grade_band ** 2)
+    miss = abs(off) / 1.03 + k * abs(total)
+    assert grade_force(a, s) == pytest.approx(g_sin(0.08 * sign), abs=miss + 0.02)
+
+
 def test_a_start_within_the_offsets_bound_stays_offset():
     """The flat road's start: a sum within the bound is offset, but for the grade hypothesis'
     small share (at most 0.0005 m/s^2 of grade at the bound itself)."""

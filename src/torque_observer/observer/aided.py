@@ -674,12 +674,13 @@ def grade_force(a: AidParams, s: AidState) -> float:
     one keeps the band.
 
     With the car's level load share (``a.loads``) the start's split is the priors' until the
-    loads have measured the offset (:func:`_load_offset`): until then the chassis row takes the
-    sum beyond the offset's bound, as it would from a flat start."""
+    loads have measured the offset (:func:`_load_offset`): until then the chassis row splits
+    the sum by the two hypotheses' posterior, as without the level share (:func:`offset_taken`),
+    not at the bound's extreme."""
     gam = s.gam
     if a.loads and not s.loaded:
         total = gam + s.off
-        return total - _bounded(total, a.offset_sigma)
+        return total - _split_offset(a, total)
     band = a.grade_band
     if s.confirm > CONFIRM_TIME:
         band *= 1.0 - (s.confirm - CONFIRM_TIME) / RELEASE_TIME
@@ -719,8 +720,17 @@ def offset_taken(a: AidParams, x: float) -> float:
     variance (the uniform offset's variance, ``b^2 / 3``, of the prior's ``grade_prior^2``):
     ~0, so a sum well beyond the bound is grade but for the prior's share, not grade but for
     the bound's extreme, whichever sign the true offset has (docs/design.md s.7)."""
+    if a.loads:
+        return _bounded(x, a.offset_sigma)
+    return _split_offset(a, x)
+
+
+def _split_offset(a: AidParams, x: float) -> float:
+    """:func:`offset_taken`'s split of the start's sum ``x`` [m/s^2] by the two hypotheses'
+    posterior, without the loads' measurement (also with the level share until the loads have
+    measured the offset, :func:`grade_force`)."""
     b = a.offset_sigma
-    if a.loads or b <= 0.0:
+    if b <= 0.0:
         return _bounded(x, b)
     q = flat_posterior(a, x)
     w = a.grade_band
