@@ -237,7 +237,9 @@ def samples_from(
 
 
 def wheel_acceleration(t: np.ndarray, omega: np.ndarray, window: float = 0.05) -> np.ndarray:
-    """``domega/dt`` [rad/s^2] (n, 4): Savitzky-Golay (quadratic) over ~``window`` seconds."""
+    """``domega/dt`` [rad/s^2] (n, 4): Savitzky-Golay (quadratic) over ~``window`` seconds
+    (any signal sampled at ``t`` along its first axis: also the reference speed's ``dvx/dt``,
+    :func:`.calibrate_static.tyre_force`)."""
     from scipy.signal import savgol_filter
 
     dt = float(np.median(np.diff(t)))

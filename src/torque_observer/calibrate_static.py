@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .calibrate import Samples
+from .calibrate import Samples, wheel_acceleration
 from .config import Config
 from .errors import CalibrationError
 from .model import G
@@ -123,14 +123,9 @@ def tyre_force(s: Samples, cfg: Config, truth: Mapping[str, np.ndarray]) -> tupl
     """``(time, u g, dvx/dt, shift)`` on the truth table's grid [s, m/s^2, m/s^2, s]: the tyres'
     total force over the mass from the reference speed's derivative plus the configured drag
     (module docstring); ``shift`` the samples' time less the table's."""
-    from scipy.signal import savgol_filter
-
     tt = np.asarray(truth["time"], dtype=float)
     vx = np.asarray(truth["vx"], dtype=float)
-    dt = float(np.median(np.diff(tt)))
-    n = max(5, round(DERIV_WINDOW / dt) | 1)
-    dv = (np.gradient(vx, tt) if n >= len(tt) else
-          np.asarray(savgol_filter(vx, n, 2, deriv=1, delta=dt)))
+    dv = wheel_acceleration(tt, vx, DERIV_WINDOW)
     veh = cfg.vehicle
     drag = 0.5 * veh.air_density * veh.drag_area * vx * np.abs(vx) / veh.mass
     shift = 0.0 if s.truth_t is None else float(s.truth_t[0] - tt[0])
