@@ -35,8 +35,9 @@ from these sources, taken as independent (docs/design.md s.7):
   have measured the offset (``loaded``) the filter's grade variance alone, its offset's variance
   not below the level share's own error (``G sigma / transfer``: a bias, which no window of
   references averages away), and the untaken part less the offset the loads measured (an
-  offset, not a grade); before, the row takes the sum beyond the offset's bound, not the
-  filter's grade: the sum's own variance, the split within the bound the untaken part's
+  offset, not a grade); before, the row takes the sum split as without the level share
+  (:func:`.aided.offset_taken`'s posterior), not the filter's grade: the sum's own variance,
+  the split the untaken part's
   (docs/design.md s.7, "The grade the loads measured, and the loop's own lag");
   without it,
   ``grade_error`` once the last speed reference is older than ``reference_age`` (the loop's
@@ -509,9 +510,9 @@ def _grade_sigma(p: Params, s: State) -> float:
             lack = bias * bias - a.p_bb
             return math.sqrt(a.p_gg + (lack if lack > 0.0 else 0.0))
         if p.aid.loads:
-            # before the loads have measured it the row takes the sum beyond the offset's
-            # bound (:func:`.aided.grade_force`), not the filter's grade: its error is the sum's
-            # own and the split within the bound, which the untaken term counts
+            # before the loads have measured it the row takes the sum split by the start's
+            # posterior (:func:`.aided.grade_force`), not the filter's grade: its error is the
+            # sum's own and the split, which the untaken term counts
             v = a.p_gg + 2.0 * a.p_gb + a.p_bb
             return math.sqrt(v if v > 0.0 else 0.0)
         return math.sqrt(a.p_gg) + p.confidence.offset_share * p.aid.offset_sigma
@@ -522,11 +523,10 @@ def _grade_sigma(p: Params, s: State) -> float:
 
 def _split_proven(p: Params, a: AidState) -> float:
     """With the accelerometer, how far [0-1] the kinematics' sum of grade and offset proves the
-    road not flat where the chassis row takes a grade from the offset's bound: the sum's part
-    beyond the bound ``offset_sigma`` (the filter's offset beyond it; with the level load share,
-    before the loads have measured the offset, the sum), over the flat road's wander
-    ``grade_band``. 0 once the loads have measured the offset (the split is then theirs).
-    Without the level share the row takes the offset's posterior mean there
+    road not flat: the sum's part beyond the offset's bound ``offset_sigma`` (the filter's
+    offset beyond it; with the level load share, before the loads have measured the offset, the
+    sum), over the flat road's wander ``grade_band``. 0 once the loads have measured the offset
+    (the split is then theirs). Before, the row takes the offset's posterior mean there
     (:func:`.aided.offset_taken`), and the sensor's is anywhere within the bound of it."""
     c = p.aid
     if c.loads:
