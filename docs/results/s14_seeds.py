@@ -116,6 +116,26 @@ def cell(m: dict[str, list[float]]) -> str:
     return f"{b[0]} / {b[1]}; {q[0]} / {q[1]}"
 
 
+def summarise(res: dict, path: Path | None, digits: int = 1) -> None:
+    """Print the largest share beyond 2 sigma, the ratios' range and the cells outside the
+    targets over ``res[run][scenario][seed]``; write ``res`` as JSON to ``path`` if given."""
+    cells = [(m, run, name, seed) for run, x in res.items() for name, y in x.items()
+             for seed, m in y.items()]
+    axle = ("front", "rear")
+    worst = max((m["beyond"][k], f"{run} {name} seed {seed} {axle[k]}")
+                for m, run, name, seed in cells for k in range(2))
+    ratios = [(m["ratio"][k], f"{run} {name} seed {seed} {axle[k]}")
+              for m, run, name, seed in cells for k in range(2)]
+    n_ratio = sum(1 for r, _ in ratios if not 1.0 / RATIO <= r <= RATIO)
+    n_beyond = sum(1 for m, *_ in cells for v in m["beyond"] if v > BEYOND)
+    print(f"\nlargest beyond 2 sigma: {worst[0]:.{digits}f} % ({worst[1]}); ratio "
+          f"{min(ratios)[0]:.2f} ({min(ratios)[1]}) - {max(ratios)[0]:.2f} ({max(ratios)[1]}); "
+          f"cells outside the targets: {n_ratio} ratio, {n_beyond} beyond")
+    if path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(res, indent=1))
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", nargs="+", default=["lock", "balance"], choices=sorted(RUNS))
@@ -142,21 +162,7 @@ def main(argv: list[str] | None = None) -> None:
                 res[run][name][seed] = measure(cfg, name, tr, a.pure, a.dump)
             print(f"| `{run}` | {name} | "
                   + " | ".join(cell(res[run][name][s]) for s in a.seed) + " |", flush=True)
-    cells = [(m, run, name, seed) for run, x in res.items() for name, y in x.items()
-             for seed, m in y.items()]
-    axle = ("front", "rear")
-    worst = max((m["beyond"][k], f"{run} {name} seed {seed} {axle[k]}")
-                for m, run, name, seed in cells for k in range(2))
-    ratios = [(m["ratio"][k], f"{run} {name} seed {seed} {axle[k]}")
-              for m, run, name, seed in cells for k in range(2)]
-    n_ratio = sum(1 for r, _ in ratios if not 1.0 / RATIO <= r <= RATIO)
-    n_beyond = sum(1 for m, *_ in cells for v in m["beyond"] if v > BEYOND)
-    print(f"\nlargest beyond 2 sigma: {worst[0]:.1f} % ({worst[1]}); ratio {min(ratios)[0]:.2f} "
-          f"({min(ratios)[1]}) - {max(ratios)[0]:.2f} ({max(ratios)[1]}); cells outside the "
-          f"targets: {n_ratio} ratio, {n_beyond} beyond")
-    if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(res, indent=1))
+    summarise(res, a.json)
 
 
 if __name__ == "__main__":

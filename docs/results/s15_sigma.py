@@ -26,13 +26,12 @@ recorded calls made again (delete ``--states``).
 from __future__ import annotations
 
 import argparse
-import json
 import pickle
 from pathlib import Path
 
 import numpy as np
 import yaml
-from s14_seeds import BASE, BEYOND, RATIO, RUNS, SEEDS, R, cell, config, traffic
+from s14_seeds import BASE, RUNS, SEEDS, R, cell, config, summarise, traffic
 from sigma_terms import evaluated, replay_pure, sigma_top
 
 from torque_observer import evaluate as ev
@@ -163,21 +162,7 @@ def main(argv: list[str] | None = None) -> None:
                     print(f"    seed {seed} terms % " + " / ".join(
                         " ".join(f"{n} {x:.0f}" for n, x in zip(conf.PARTS, t[k], strict=True)
                                  if x >= 0.5) for k in range(2)))
-    cells = [(m, run, name, seed) for run, x in res.items() for name, y in x.items()
-             for seed, m in y.items()]
-    axle = ("front", "rear")
-    worst = max((m["beyond"][k], f"{run} {name} seed {seed} {axle[k]}")
-                for m, run, name, seed in cells for k in range(2))
-    ratios = [(m["ratio"][k], f"{run} {name} seed {seed} {axle[k]}")
-              for m, run, name, seed in cells for k in range(2)]
-    n_ratio = sum(1 for r, _ in ratios if not 1.0 / RATIO <= r <= RATIO)
-    n_beyond = sum(1 for m, *_ in cells for v in m["beyond"] if v > BEYOND)
-    print(f"\nlargest beyond 2 sigma: {worst[0]:.2f} % ({worst[1]}); ratio {min(ratios)[0]:.2f} "
-          f"({min(ratios)[1]}) - {max(ratios)[0]:.2f} ({max(ratios)[1]}); cells outside the "
-          f"targets: {n_ratio} ratio, {n_beyond} beyond")
-    if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(res, indent=1))
+    summarise(res, a.json, digits=2)
 
 
 if __name__ == "__main__":
