@@ -42,12 +42,19 @@ def solve(meas, wr, fz, v0, scale):
         d = (gc._law(m, v+1e-4, wr, fz, scale) - m.drag_k*(v+1e-4)**2 - meas - f)/1e-4
         v -= f/d
     return v
-for s in replay_samples(cfg, tr.messages):
-    obs.update(s.t, s.omega, s.load, s.brake, s.ax)
-    st = obs.state
-    if st.aid is None or not 0.15 <= s.t <= 1.0: continue
-    v = at("vx", s.t); fz = tuple(float(x) for x in s.load)
-    _, wr = _radii(m, st.radius, tuple(s.omega), list(fz))
+def replayed(t0, t1):
+    """A fresh observer through the run: at each aided sample within [t0, t1], the sample, the
+    observer's state, the true speed, the measured loads and the loaded radii and surface speeds
+    of the state's radii."""
+    obs = Observer(cfg)
+    for s in replay_samples(cfg, tr.messages):
+        obs.update(s.t, s.omega, s.load, s.brake, s.ax)
+        st = obs.state
+        if st.aid is None or not t0 <= s.t <= t1: continue
+        fz = tuple(float(x) for x in s.load)
+        rl, wr = _radii(m, st.radius, tuple(s.omega), list(fz))
+        yield s, st, at("vx", s.t), fz, rl, wr
+for s, st, v, fz, _, wr in replayed(0.15, 1.0):
     om_t = [at(f"omega_{w}", s.t) for w in W]; fz_t = [at(f"load_{w}", s.t) for w in W]
     wr_t = [om_t[i]*rolling_radius(m.r0, fz_t[i], m.kz, m.rr_factor) for i in range(4)]
     wr_r = [om_t[i]*at(f"rolling_radius_{w}", s.t) for i, w in enumerate(W)]
@@ -66,19 +73,13 @@ print("slopes 0.3-1.0 [m/s^2]: v_law meas %+.4f, true omega %+.4f, true radii %+
 # the corrected reference against the law's speed
 from torque_observer.observer.drivetrain import free_speed
 
-obs = Observer(cfg); rows = []
-for s in replay_samples(cfg, tr.messages):
-    obs.update(s.t, s.omega, s.load, s.brake, s.ax)
-    st = obs.state
-    if st.aid is None or not 0.3 <= s.t <= 1.0: continue
-    v = at("vx", s.t); fz = tuple(float(x) for x in s.load)
-    rl, wr = _radii(m, st.radius, tuple(s.omega), list(fz))
+rows = []
+for s, st, v, fz, rl, wr in replayed(0.3, 1.0):
     sfx = sum(at(f"force_{w}", s.t) for w in W)
     meas_true = sfx - m.drag_k*v*abs(v)
     vl = solve(meas_true, wr, fz, v, st.scale)
     vr = 0.5*(wr[2]+wr[3])
     vc = free_speed(m, vr, tuple(s.omega), tuple(wr), fz, tuple(rl), st.scale, (False, False, True, True), obs.params.drivetrain, at("dvx_dt", s.t))
-    lawf = [gc._law(m, vc, wr, fz, st.scale)]
     rows.append((vl - v, vr - v, vc - v, (meas_true - gc._law(m, vc, wr, fz, st.scale) + m.drag_k*vc*abs(vc) - m.drag_k*v*abs(v)) ))
 A = np.array(rows).mean(axis=0)
 print(f"0.3-1.0 s: law speed - v {A[0]:+.4f}; raw ref - v {A[1]:+.4f}; corrected ref - v {A[2]:+.4f}; row residual at the corrected ref (true offset) {A[3]:+.1f} N = {A[3]/m.mass:+.4f} m/s^2")
