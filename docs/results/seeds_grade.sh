@@ -4,10 +4,12 @@
 # against their flat twins"). Run from the repository's root with torque-observer on PATH:
 #   sh docs/results/seeds_grade.sh OUTDIR [more evaluate arguments, e.g. --overlay FILE]
 #   python docs/results/seeds_sum.py OUTDIR [OUTDIR ...]
+# LEVEL=FILE takes another level load share overlay; LEVEL= (empty) none (p14_seeds.sh).
 set -eu
 out=$1; shift
 R=docs/results
-B="--no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml --overlay $R/config/static-load.yaml"
+LEVEL=${LEVEL-$R/config/static-load.yaml}
+B="--no-match-surface --overlay $R/config/calibrated.yaml --overlay $R/config/tuning.yaml --overlay $R/config/accelerometer.yaml${LEVEL:+ --overlay $LEVEL}"
 for seed in 7 8 11 21 31 41; do
   torque-observer evaluate $B "$@" uphill-stop downhill-stop --seed $seed -o "$out/$seed-grade" --no-plots -q
   torque-observer evaluate $B "$@" uphill-stop downhill-stop --seed $seed --scenario-overlay $R/config/flat-road.yaml -o "$out/$seed-flat" --no-plots -q
