@@ -692,8 +692,9 @@ def grade_force(a: AidParams, s: AidState) -> float:
 
 
 def flat_posterior(a: AidParams, x: float) -> float:
-    """Without the car's level load share: the probability [-] that the filter's offset ``x``
-    [m/s^2] (the start's sum of grade and offset, taken as offset) is a flat road's (project;
+    """Without the car's level load share (or with it, before the loads have measured the
+    offset: :func:`grade_force`): the probability [-] that ``x`` [m/s^2], the start's sum of
+    grade and offset (the filter's offset, or with the share the sum), is a flat road's (project;
     docs/design.md s.7, "The start's split without the level share").
 
     Two hypotheses, :data:`FLAT_PRIOR` for the first: the flat road, the offset uniform within
