@@ -8,7 +8,9 @@ Per scenario and seed: the injector's log and truth (as ``inject --log --truth``
 the load sensors' noise as the scenario has it), read as ``calibrate`` reads them (the default
 configuration, its drag), and :func:`~torque_observer.calibrate_static.fit_static_load`'s share
 and ratio with their stated sigmas, against the scenario's car: ``front_weight`` and
-``cg_height / wheelbase``. The 8 % uphill stop is no level road: it shows what a grade does.
+``cg_height / wheelbase``. The 8 % uphill stop is no level road: it shows what a grade does
+(fitted without the level check, which refuses it: its row says so; docs/results/k16_level.py
+has the check's figures).
 """
 
 from __future__ import annotations
@@ -46,11 +48,12 @@ def main() -> None:
             ch = sc.vehicle.chassis
             ratio = ch.cg_height / ch.wheelbase
             try:
-                r = fit_static_load(s, cfg, truth)
+                r = fit_static_load(s, cfg, truth, check_level=False)
             except CalibrationError as err:
                 print(f"| {name} | {sc.seed} | refused: {err} |")
                 continue
-            print(f"| {name} | {sc.seed} | {r.n_quiet} / {r.n_fit} | {r.front_share:.4f} "
+            label = f"{name} (refused: not level)" if r.level_error() else name
+            print(f"| {label} | {sc.seed} | {r.n_quiet} / {r.n_fit} | {r.front_share:.4f} "
                   f"({r.sigma:.4f}) | {r.front_share - ch.front_weight:+.4f} | {r.transfer:.4f} "
                   f"({r.transfer_sigma:.4f}) | {r.transfer - ratio:+.4f} | {r.pitch_hz:.2f} Hz, "
                   f"{r.pitch_damping:.2f} | {r.residual:.4f} ({r.quasi_static_residual:.4f}) |")

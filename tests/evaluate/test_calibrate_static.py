@@ -10,7 +10,13 @@ from typing import Any
 import pytest
 import yaml
 
-from torque_observer.calibrate_static import SHARE_FLOOR, TRANSFER_FLOOR, fit_static_load
+from torque_observer.calibrate_static import (
+    GRADE_SHARE,
+    GRADE_TRANSFER,
+    SHARE_FLOOR,
+    TRANSFER_FLOOR,
+    fit_static_load,
+)
 from torque_observer.cli import main
 from torque_observer.config import DEFAULT_CONFIG, load_config
 from torque_observer.errors import CalibrationError
@@ -55,6 +61,85 @@ def test_the_share_and_the_ratio_are_the_simulators_within_their_sigma(release):
     assert res.force[0] < -3.0 and res.force[1] > 1.0
     # the pitch mode explains the rebound the quasi-static relation leaves
     assert res.residual < 0.5 * res.quasi_static_residual
+
+
+@pytest.mark.parametrize("scenario", ["uphill-stop", "downhill-stop"])
+def test_a_graded_run_is_refused_with_the_grade_the_torques_measured(tmp_path, capsys,
+                                                                    scenario):
+    """The 8 % stops read the share confidently wrong (``h/L sin(grade)``, eight times its
+    sigma): the known torques' force balance sees the grade, and the run is refused."""
+    log, csv, front, ratio = _write(tmp_path, scenario)
+    ((_, grade),) = load_scenario(scenario).vehicle.grade
+    cfg, s, truth = _samples(log, csv)
+    with pytest.raises(CalibrationError, match="the road is not level"):
+        fit_static_load(s, cfg, truth)
+    r = fit_static_load(s, cfg, truth, check_level=False)
+    # unchecked, the share is off by the grade's load transfer, far beyond its stated sigma
+    assert abs(r.front_share - front) > 5 * r.sigma
+    assert (r.front_share - front) * grade < 0.0  # uphill the rear carries more
+    # the force balance reads the simulator's grade, everywhere on the fit ...
+    assert abs(r.grade - grade) <= 0.002
+    assert grade - 0.003 <= r.grade_range[0] <= r.grade_range[1] <= grade + 0.003
+    # ... and the bias it predicts is the share's actual error (h/L is not moved)
+    assert abs(r.grade_share - (r.front_share - front)) <= 0.0005
+    assert abs(r.grade_transfer) <= GRADE_TRANSFER * ratio
+    assert abs(r.transfer - ratio) <= r.transfer_sigma
+    rc = main(["calibrate", str(log), "--truth", str(csv), "--static-load"])
+    out, err = capsys.readouterr()
+    assert rc == 1
+    assert out == ""  # no snippet, no number
+    assert f"static load: the road is not level: the known torques' force balance reads a " \
+           f"grade of {100 * r.grade:+.2f} %" in err
+    assert err.count("\n") == 1  # one line
+
+
+def _level_check(log: Path, csv: Path, front: float, ratio: float) -> None:
+    cfg, s, truth = _samples(log, csv)
+    res = fit_static_load(s, cfg, truth)  # not refused
+    assert res.level_error() is None
+    # the force balance reads a level road: within 0.15 % of grade, under a third of the
+    # share's threshold (the level stops read -0.04 to -0.14 %, docs/results.md)
+    assert abs(res.grade) <= 0.0015
+    assert abs(res.grade_share) <= 0.3 * GRADE_SHARE
+    assert res.n_grade >= 100
+    # the share and ratio are as before the check (docs/results.md, c15_static_load.py)
+    assert abs(res.front_share - front) <= 0.0015
+    assert abs(res.front_share - front) <= res.sigma
+    assert abs(res.transfer - ratio) <= 0.02 * ratio
+
+
+def test_the_level_release_passes_the_level_check(release):
+    _level_check(*release)
+
+
+@pytest.mark.parametrize(("scenario", "overrides"), [
+    ("brake-release", {"seed": 7}), ("brake-release", {"seed": 21}),
+    ("nominal-braking", None), ("low-speed-stop", None), ("full-acceleration", None),
+    ("uphill-stop", {"grade": 0.0}), ("downhill-stop", {"grade": 0.0}),
+], ids=["release-7", "release-21", "nominal", "low-speed", "acceleration", "uphill-flat",
+        "downhill-flat"])
+def test_the_level_runs_pass_the_level_check(tmp_path, scenario, overrides):
+    _level_check(*_write(tmp_path, scenario, overrides))
+
+
+def test_a_rise_away_from_the_quiet_samples_passes_and_one_under_them_is_refused(tmp_path):
+    """The wet mixed drive's 3 % rise lies under its traction and coast, not under the samples
+    that give the share (their grade 0.3 %): it moves the share by 0.0006 and passes; the same
+    release on a 1 % downhill moves it by +0.002 and is refused."""
+    log, csv, front, _ = _write(tmp_path, "wet-mixed-drive")
+    cfg, s, truth = _samples(log, csv)
+    r = fit_static_load(s, cfg, truth)
+    assert r.grade_range[1] >= 0.025  # it saw the rise
+    assert abs(r.grade_share) <= GRADE_SHARE
+    assert abs(r.grade_share - (r.front_share - front)) <= 0.0003
+    log, csv, front, _ = _write(tmp_path, "brake-release", {"grade": -0.01})
+    cfg, s, truth = _samples(log, csv)
+    with pytest.raises(CalibrationError, match="the road is not level"):
+        fit_static_load(s, cfg, truth)
+    r = fit_static_load(s, cfg, truth, check_level=False)
+    assert abs(r.grade + 0.01) <= 0.001
+    assert r.grade_share > GRADE_SHARE
+    assert abs(r.grade_share - (r.front_share - front)) <= 0.0005
 
 
 def test_cli_writes_the_static_load_into_the_snippet_and_the_config_reads_it(

@@ -67,7 +67,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="also measure the car's level-road load share and load transfer ratio "
                         "(observer.static_load: the front axle's share of the loads where the "
                         "car is not accelerating, and its move against the tyre force from the "
-                        "reference speed's derivative; the run must be on a level road)")
+                        "reference speed's derivative; the run must be on a level road: one "
+                        "whose grade, from the known torques' force balance, would move the "
+                        "share by more than 0.001 is refused)")
     p.add_argument("--plots", metavar="DIR", help="write calibrate_fit.png and "
                    "calibrate_open_loop.png here")
     p.add_argument("--open-loop-until", type=float, default=3.0, metavar="M_S",
