@@ -14,7 +14,9 @@ sensor noise), read as ``calibrate`` reads them (the default configuration), and
 fit (rise over run, %), the predicted share and ``h/L`` biases, the share's and ``h/L``'s actual
 error against the scenario's car (``front_weight``, ``cg_height / wheelbase``), the force
 balance's mass scale ``e`` (:func:`~torque_observer.calibrate_static.road_grade`), and whether
-the check refuses the run.
+the check refuses the run; and the accelerometer's offset drift over the run (the range of the
+1 s means of its reading less the truth's specific force: what the accelerometer would have to
+tell a grade change from; the check does not read the accelerometer).
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ import argparse
 import tempfile
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from torque_observer.calibrate import read_log_inputs, read_truth_csv, reading_lags, samples_from
 from torque_observer.calibrate_static import fit_static_load
@@ -66,11 +70,19 @@ def row(cfg: Any, name: str, seed: int | None, over: dict[str, Any] | None, tmp:
         return f"| {name}{road} | {sc.seed} | refused before: {err} |"
     ratio = ch.cg_height / ch.wheelbase
     why = r.level_error()
+    # the accelerometer's offset (its reading less the truth's specific force), 1 s means: how
+    # far it drifts over the run, what a grade change would have to beat (not used by the check)
+    acc = traffic.samples["Acceleration"]
+    off = acc["LongitudinalAcceleration"] - np.interp(acc["sample_time"], truth["time"],
+                                                       truth["specific_force"])
+    k = max(1, round(1.0 / float(np.median(np.diff(acc["sample_time"])))))
+    mean = np.convolve(off, np.ones(k) / k, mode="valid")
     return (f"| {name}{road} | {sc.seed} | {r.n_grade} | {100 * r.grade:+.2f} | "
             f"{100 * r.grade_range[0]:+.2f} to {100 * r.grade_range[1]:+.2f} | "
             f"{r.grade_share:+.4f} | {r.front_share - ch.front_weight:+.4f} | "
             f"{100 * r.grade_transfer / r.transfer:+.1f} | {100 * (r.transfer / ratio - 1):+.1f} | "
-            f"{100 * r.grade_scale:+.1f} | {'refused' if why else 'passes'} |")
+            f"{100 * r.grade_scale:+.1f} | {float(mean.max() - mean.min()):.3f} | "
+            f"{'refused' if why else 'passes'} |")
 
 
 def main() -> None:
@@ -92,8 +104,8 @@ def main() -> None:
             ) if args.seeds else LEVEL + GRADED
     print("| run | seed | samples read | grade under the quiet samples, % | over the fit, % | "
           "share bias, predicted | share - truth | h/L bias, predicted % | h/L - truth % | "
-          "mass scale e % | check |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "mass scale e % | ax offset's drift, m/s^2 | check |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for name, seed, over in runs:
             print(row(cfg, name, seed, over, Path(tmp)), flush=True)

@@ -85,7 +85,7 @@ GRADE_SPEED = 2.0
 #: [s] the grade read is a running mean over this long (the wheel equation's noise, 0.01 m/s^2)
 GRADE_SMOOTH = 0.2
 #: [m/s^2] the mass's (or the torques' scale's) error is fitted when the read samples' ``dvx/dt``
-#: spreads by at least this (standard deviation; the simulated runs': 0.5-2.4)
+#: spreads by at least this (standard deviation; the simulated runs': 0.9-2.6)
 GRADE_SPREAD = 0.3
 #: the grade needs this many samples read (0.4 s at 100 Hz)
 MIN_GRADE = 40
