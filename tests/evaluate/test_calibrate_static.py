@@ -4,6 +4,7 @@ and wheelbase, not the observer's output."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -140,6 +141,41 @@ def test_a_rise_away_from_the_quiet_samples_passes_and_one_under_them_is_refused
     assert abs(r.grade + 0.01) <= 0.001
     assert r.grade_share > GRADE_SHARE
     assert abs(r.grade_share - (r.front_share - front)) <= 0.0005
+
+
+@pytest.mark.parametrize("mass", [1330.0, 1470.0])
+def test_a_wrong_configured_mass_moves_neither_the_grade_nor_the_verdict(release, tmp_path,
+                                                                         mass):
+    """A configured mass 5 % off reads ``e dvx/dt`` of phantom grade (0.25 m/s^2 in the stops'
+    braking, where the grade under the standing car is read): the force balance fits ``e`` and
+    takes it out, so the level run still passes and the uphill stop reads its 8 %."""
+    log, csv, _, _ = release
+    cfg, s, truth = _samples(log, csv)
+    wrong = dataclasses.replace(cfg, vehicle=dataclasses.replace(cfg.vehicle, mass=mass))
+    true_e = cfg.vehicle.mass / mass - 1.0  # the car's mass over the configured, less 1
+    r = fit_static_load(s, wrong, truth)  # not refused
+    assert abs(r.grade_scale - true_e) <= 0.005
+    assert abs(r.grade) <= 0.0015
+    log, csv, _, _ = _write(tmp_path, "uphill-stop")
+    cfg, s, truth = _samples(log, csv)
+    with pytest.raises(CalibrationError, match="the road is not level"):
+        fit_static_load(s, wrong, truth)
+    r = fit_static_load(s, wrong, truth, check_level=False)
+    assert abs(r.grade_scale - true_e) <= 0.005
+    assert abs(r.grade - 0.08) <= 0.002
+
+
+def test_a_run_too_slow_to_read_the_grade_on_is_refused(tmp_path):
+    """Below 2 m/s the force balance reads nothing: the level cannot be checked, so the run is
+    refused though it has its quiet samples and its braking."""
+    log, csv, _, _ = _write(tmp_path, "low-speed-stop", {
+        "initial_speed": 1.9, "duration": 3.0,
+        "driver": {"type": "deceleration", "target": 3.0, "start": 1.0, "ramp": 0.1}})
+    cfg, s, truth = _samples(log, csv)
+    with pytest.raises(CalibrationError, match="only 0 samples to check the road's level on"):
+        fit_static_load(s, cfg, truth)
+    r = fit_static_load(s, cfg, truth, check_level=False)
+    assert r.n_quiet >= 40 and r.n_force >= 40  # what the other refusals need is there
 
 
 def test_cli_writes_the_static_load_into_the_snippet_and_the_config_reads_it(
