@@ -67,7 +67,8 @@ def row(cfg: Any, name: str, seed: int | None, over: dict[str, Any] | None, tmp:
     try:
         r = fit_static_load(s, cfg, truth, check_level=False)
     except CalibrationError as err:
-        return f"| {name}{road} | {sc.seed} | refused before: {err} |"
+        cell = str(err).replace("|", "\\|")  # inside a table's cell
+        return f"| {name}{road} | {sc.seed} | refused before: {cell} |"
     ratio = ch.cg_height / ch.wheelbase
     why = r.level_error()
     # the accelerometer's offset (its reading less the truth's specific force), 1 s means: how
@@ -80,7 +81,7 @@ def row(cfg: Any, name: str, seed: int | None, over: dict[str, Any] | None, tmp:
     return (f"| {name}{road} | {sc.seed} | {r.n_grade} | {100 * r.grade:+.2f} | "
             f"{100 * r.grade_range[0]:+.2f} to {100 * r.grade_range[1]:+.2f} | "
             f"{r.grade_share:+.4f} | {r.front_share - ch.front_weight:+.4f} | "
-            f"{100 * r.grade_transfer / r.transfer:+.1f} | {100 * (r.transfer / ratio - 1):+.1f} | "
+            f"{r.transfer_bias_pct:+.1f} | {100 * (r.transfer / ratio - 1):+.1f} | "
             f"{100 * r.grade_scale:+.1f} | {float(mean.max() - mean.min()):.3f} | "
             f"{'refused' if why else 'passes'} |")
 

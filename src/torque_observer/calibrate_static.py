@@ -126,6 +126,13 @@ class StaticLoadFit:
     grade_share: float = 0.0  #: [-] the share's bias the grade makes
     grade_transfer: float = 0.0  #: [-] the ratio's bias the grade makes
 
+    @property
+    def transfer_bias_pct(self) -> float:
+        """[%] the ratio's bias the grade makes, of the ratio (inf for a zero ratio)."""
+        if self.transfer == 0.0:
+            return math.copysign(math.inf, self.grade_transfer)
+        return 100.0 * self.grade_transfer / self.transfer
+
     def level_error(self) -> str | None:
         """Why the run is no level road for the share (one line), or None."""
         if self.n_grade < MIN_GRADE:
@@ -139,7 +146,7 @@ class StaticLoadFit:
                 f"a grade of {100 * self.grade:+.2f} % under the samples not accelerating "
                 f"({100 * self.grade_range[0]:+.2f} to {100 * self.grade_range[1]:+.2f} % over "
                 f"the fit), which moves the share by {self.grade_share:+.4f} (at most "
-                f"{GRADE_SHARE:g}) and h/L by {100 * self.grade_transfer / self.transfer:+.1f} % "
+                f"{GRADE_SHARE:g}) and h/L by {self.transfer_bias_pct:+.1f} % "
                 f"(at most {100 * GRADE_TRANSFER:g} %): record a run on a level road, or leave "
                 "out --static-load")
 
@@ -160,7 +167,7 @@ class StaticLoadFit:
             f"({100 * self.grade_range[0]:+.2f} to {100 * self.grade_range[1]:+.2f} % over the "
             f"fit; the known torques' force balance on {self.n_grade} samples; the mass (or the "
             f"torques' scale) {100 * self.grade_scale:+.1f} % from the configured): share bias "
-            f"{self.grade_share:+.4f}, h/L bias {100 * self.grade_transfer / self.transfer:+.1f} "
+            f"{self.grade_share:+.4f}, h/L bias {self.transfer_bias_pct:+.1f} "
             f"% (at most {GRADE_SHARE:g}, {100 * GRADE_TRANSFER:g} %)",
         ]
 
