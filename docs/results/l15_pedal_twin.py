@@ -54,8 +54,10 @@ def axle_errors(r) -> list[float]:
     return out
 
 
-def pedal_of(scenario: str, seed: int) -> tuple[object, list[tuple[float, float]]]:
-    """The grade stop's traffic and its driver's pedal force [N] at every simulation step."""
+def pedal_of(scenario: str, seed: int, extra: dict | None = None
+             ) -> tuple[object, list[tuple[float, float]]]:
+    """The grade stop's traffic and its driver's pedal force [N] at every simulation step;
+    ``extra`` further scenario overrides (e16_oracle.py: other sensors)."""
     log: list[tuple[float, float]] = []
     orig = drv.DecelerationDriver.control
 
@@ -67,7 +69,7 @@ def pedal_of(scenario: str, seed: int) -> tuple[object, list[tuple[float, float]
 
     drv.DecelerationDriver.control = control  # type: ignore[method-assign]
     try:
-        traffic = generate(load_scenario(scenario, scenario_overrides(seed=seed)))
+        traffic = generate(load_scenario(scenario, scenario_overrides(seed=seed, extra=extra)))
     finally:
         drv.DecelerationDriver.control = orig  # type: ignore[method-assign]
     return traffic, log

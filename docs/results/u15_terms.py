@@ -57,12 +57,18 @@ def _mu(m, i: int, vx: float, wr: float, k: float) -> float:
     return mu * k
 
 
-def one(scenario: str, seed: int, flat: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def one(scenario: str, seed: int, flat: bool, traffic=None, times: list | None = None
+        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The terms per sample, the established mask and the phases; ``traffic`` a generated run
+    to replay instead of the scenario's (e16_terms.py: the pedal twin), ``times`` a list the
+    sample times [s] are appended to."""
     tree, source = overlaid_tree(None, [OVER / f"{n}.yaml" for n in
                                         ("calibrated", "tuning", "accelerometer", "static-load",
                                          *u15_phases.EXTRA)])
     cfg = parse_config(tree, source)
-    traffic = generate(load_scenario(scenario, {"seed": seed, **({"grade": 0.0} if flat else {})}))
+    if traffic is None:
+        traffic = generate(load_scenario(scenario, {"seed": seed,
+                                                    **({"grade": 0.0} if flat else {})}))
     truth = traffic.truth
     col = {k: np.asarray(v, dtype=float) for k, v in truth.items()}
     tt = col["time"]
@@ -104,6 +110,8 @@ def one(scenario: str, seed: int, flat: bool) -> tuple[np.ndarray, np.ndarray, n
         degr.append(est.degraded)
         rows.append(row)
     t = np.array(ts)
+    if times is not None:
+        times.extend(ts)
     em = established_mask(t, np.array(valid), np.array(degr), truth)
     brake = np.interp(t, tt, col["brake"]) > 0.5
     t_b = float(t[np.argmax(brake)])
