@@ -7,7 +7,7 @@ tire:
   rear: {c1: 1.46739, c2: 14.0284, c3: 0.51350}
   calibrated_timing: {latency: 0, window: 0, teeth: 0}  # observer.wheel_speed_timing of the fit
 observer:
-  static_load:  # calibrate --static-load: 313 samples not accelerating, 795 in the fit, level road
+  static_load:  # calibrate --static-load: 313 samples not accelerating, 795 in the fit, level road (grade +0.01 %)
     front_share: 0.6001  # -, level share at no tyre force
     sigma: 0.0021  # -, 1 sigma, at least 0.002
     transfer: 0.2109  # -, h/L, least squares on the tyre force
