@@ -137,6 +137,8 @@ def main(argv: list[str] | None = None) -> None:
                              "bias-oracle", "bias-fixed"])
     ap.add_argument("--seeds", type=int, nargs="+", default=[7, 8, 11, 21, 31, 41])
     ap.add_argument("--real", action="store_true", help="the simulated sensors, not the ideal ones")
+    ap.add_argument("--overlay", nargs="*", default=[], metavar="PATH.yaml",
+                    help="further configuration overlays (paths)")
     ap.add_argument("--timeline", action="store_true",
                     help="per 0.05 s of the coast: the bias and the fronts' signed error")
     ap.add_argument("--unquantised", action="store_true",
@@ -151,7 +153,8 @@ def main(argv: list[str] | None = None) -> None:
     inputs_mod.InputState.read = read
     RUN["unq"] = a.unquantised
     names = [*BASE, *OVERLAYS] if a.real else [*BASE, *OVERLAYS, "e16-offset-calibrated"]
-    tree, source = overlaid_tree(None, [OVER / f"{n}.yaml" for n in names])
+    tree, source = overlaid_tree(None, [*(OVER / f"{n}.yaml" for n in names),
+                                        *map(Path, a.overlay)])
     cfg = make_config(tree, source)
     sim = {} if a.real else IDEAL
     runs = {}
