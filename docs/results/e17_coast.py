@@ -72,6 +72,14 @@ ORIG_SETTLING = core.grade_settling
 ORIG_SPEED = core.speed_step
 ORIG_STEP = core.step
 ORIG_READ = inputs_mod.InputState.read
+ORIG_START = core.start
+
+
+def start(a, vx, t):
+    if RUN["mode"] == "start-truth":
+        tr = RUN["truth"]
+        vx = float(np.interp(t, tr["time"], tr["vx"]))
+    return ORIG_START(a, vx, t)
 #: the run's switches: the mode, the exact wheel speeds by frame time, the bias log
 RUN: dict = {"mode": "none", "exact": {}, "unq": False, "bias": [], "gam": None, "hits": 0,
              "held": False, "twin_bias": None}
@@ -134,7 +142,7 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--mode", nargs="+", default=["none"],
                     choices=["none", "nohold", "early", "early-band", "filter-sum", "gam-freeze",
-                             "bias-oracle", "bias-fixed"])
+                             "bias-oracle", "bias-fixed", "start-truth"])
     ap.add_argument("--seeds", type=int, nargs="+", default=[7, 8, 11, 21, 31, 41])
     ap.add_argument("--real", action="store_true", help="the simulated sensors, not the ideal ones")
     ap.add_argument("--overlay", nargs="*", default=[], metavar="PATH.yaml",
@@ -150,6 +158,7 @@ def main(argv: list[str] | None = None) -> None:
     core.grade_settling = grade_settling
     core.speed_step = speed_step
     core.step = step
+    core.start = start
     inputs_mod.InputState.read = read
     RUN["unq"] = a.unquantised
     names = [*BASE, *OVERLAYS] if a.real else [*BASE, *OVERLAYS, "e16-offset-calibrated"]
@@ -181,6 +190,7 @@ def main(argv: list[str] | None = None) -> None:
                 RUN["gam"] = None
                 RUN["held"] = False
                 RUN["road"] = road
+                RUN["truth"] = traffic.truth
                 r = run_scenario("uphill-stop", cfg, traffic=traffic)
                 em, ph = phases(r)
                 e = np.abs(r.torque - r.ref_torque)
