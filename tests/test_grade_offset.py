@@ -8,6 +8,7 @@ are all it has: what these tests show is what the two can observe (docs/design.m
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -192,3 +193,66 @@ def test_a_grade_held_without_a_reference_is_taken_less_its_walk():
         s = aided_step(CAR, a, s, t + k * H, H, ax, ax, wr, fz, (1.0, 1.0), math.nan)
     assert s.gam == pytest.approx(g_sin(0.03), abs=0.02)
     assert grade_force(a, s) == pytest.approx(s.gam - a.grade_rate * 2.0, abs=0.01)
+
+
+
+def _drive_with_loads(a: AidParams, grade: float, offset: float, duration: float
+                      ) -> list[AidState]:
+    """As :func:`drive` on a constant ``grade`` with a constant ``offset``, the loads the
+    truth's: the tyres hold the car on the grade with ``sum Fx = M g sin(grade)``, which moves
+    the front axle's share of the loads from the level share by ``-transfer sum Fx / (M g)``
+    (the force at the ground, the CG above it). The filter's states while the loads have not
+    yet measured the offset."""
+    load = CAR.mass * G * math.cos(math.atan(grade))
+    front = a.static_share - a.transfer * g_sin(grade) / G
+    fz = (0.5 * front * load,) * 2 + (0.5 * (1.0 - front) * load,) * 2
+    ax = (1.0 + CAR.pitch_gain) * g_sin(grade) + offset
+    s = start(a, SPEED, 0.0)
+    out = []
+    for k in range(1, round(duration / H) + 1):
+        s = aided_step(CAR, a, s, k * H, H, ax, ax, (SPEED,) * 4, fz, (1.0, 1.0), SPEED)
+        if s.loaded:
+            break
+        out.append(s)
+    return out
+
+def _icy_lock(a: AidParams, s: AidState, grade: float, offset: float, mu: float) -> float:
+    """The ceiling one sample of every wheel sliding at half the speed learns from the filter
+    ``s`` on the road ``grade`` [rise over run], the truth's tyres braking at the sliding
+    friction ``mu`` [-] of the loads, the sensor with its ``offset`` [m/s^2]: the sensor reads
+    the tyres' specific force ``(1 + pitch_gain) sum Fx / M`` plus the offset whatever the
+    grade, and the loads move to the front by ``transfer sum Fx / (M g)`` (docs/design.md s.6
+    signs). The filter's ``min_speed`` is lowered for this sample so the ceiling is learnt at
+    the test's speed (no force balance with the wheels sliding)."""
+    load = CAR.mass * G * math.cos(math.atan(grade))
+    fx = -mu * load
+    front = a.static_share + a.transfer * mu * load / (CAR.mass * G)
+    fz = (0.5 * front * load,) * 2 + (0.5 * (1.0 - front) * load,) * 2
+    ax = (1.0 + CAR.pitch_gain) * fx / CAR.mass + offset
+    wr = (0.5 * SPEED,) * 4
+    t = s.t_ref + H
+    lock = dataclasses.replace(a, min_speed=0.5 * SPEED)
+    out = aided_step(CAR, lock, s, t, H, ax, ax, wr, fz, (1.0, 1.0), math.nan)
+    return out.cap
+
+
+@pytest.mark.parametrize(("grade", "off"), [(0.0, 0.25), (0.0, -0.25), (0.08, 0.0)])
+def test_the_icy_ceiling_before_the_loads_takes_the_chassis_rows_offset(grade, off):
+    """With the car's level load share, before the loads have measured the offset, the chassis
+    row splits the start's sum by the two hypotheses' posterior (:func:`.aided.grade_force`);
+    the friction ceiling of an icy lock reads the tyres' force with the same offset
+    (:func:`.aided.row_offset`). On a flat road with an offset within its bound the sum is the
+    offset, and the ceiling is the truth's sliding friction; on the 8 % grade with none it is off
+    by the offset's prior share of the sum in friction. With the filter's own offset within its
+    bound (the covariances' share of the sum, 0.2, and the loads' first measurements) the
+    ceiling missed the truth's 0.1 by 0.006 on the flat road, by 0.016 on the grade."""
+    a = AidParams(static_share=0.5)
+    before = _drive_with_loads(a, grade, off, 1.0)
+    s = before[-1]
+    assert len(before) >= 30
+    total = g_sin(grade) + off / 1.03
+    assert s.gam + s.off == pytest.approx(total, abs=0.02)
+    mu = 0.1
+    k = a.offset_sigma ** 2 / 3.0 / (a.grade_prior ** 2 + a.grade_band ** 2)
+    miss = (0.0 if grade == 0.0 else k * total) / G
+    assert _icy_lock(a, s, grade, off, mu) == pytest.approx(mu, abs=miss + 0.003)

@@ -393,7 +393,7 @@ def aided_step(
         if doubt or share_ref != share_ref:
             cap = math.inf
         elif av > a.min_speed:
-            cap = _lock(m, a, cap, h, ax, c, offset_taken(a, off), v, wr, fz, scale)
+            cap = _lock(m, a, cap, h, ax, c, row_offset(a, loaded, gam, off), v, wr, fz, scale)
     # the offset the balance reads the accelerometer with: the one the loads, or the balance
     # itself while coasting, last measured (0 without the loads: the filter's offset may then
     # be grade, the start's sum), held between their measurements: a moving one would put the
@@ -554,7 +554,7 @@ def _lock(
     ``|F| / sum Fz`` is that peak (a little under it); with only some sliding it is less than
     the peak, so it sets a first ceiling or raises one, never lowers it (the spin-up after a
     release would). ``F = M ((ax - offset) c - off) + F_aero``, ``off`` the part of the
-    filter's ``gam + off`` the chassis row does not take as grade (:func:`grade_force`): the
+    filter's ``gam + off`` the chassis row does not take as grade (:func:`row_offset`): the
     offset's error would otherwise be half of an icy road's force. The ceiling follows it with
     ``lock_time`` and holds otherwise; it is dropped (inf) when the measured mean friction
     passes :data:`LOCK_RELEASE` times the ceiling plus the accelerometer's noise and offset
@@ -680,7 +680,7 @@ def grade_force(a: AidParams, s: AidState) -> float:
     gam = s.gam
     if a.loads and not s.loaded:
         total = gam + s.off
-        return total - _split_offset(a, total)
+        return total - row_offset(a, False, gam, s.off)
     band = a.grade_band
     if s.confirm > CONFIRM_TIME:
         band *= 1.0 - (s.confirm - CONFIRM_TIME) / RELEASE_TIME
@@ -689,6 +689,19 @@ def grade_force(a: AidParams, s: AidState) -> float:
     elif _load_grade(a, s):
         band = 0.0
     return gam - _bounded(gam, band) + s.off - offset_taken(a, s.off)
+
+
+def row_offset(a: AidParams, loaded: bool, gam: float, off: float) -> float:
+    """The accelerometer's offset [m/s^2] the chassis row and the friction ceiling take from the
+    filter's grade ``gam`` and offset ``off`` (project): :func:`offset_taken` of ``off``; with
+    the car's level load share before the loads have measured the offset (``loaded`` false)
+    the split of the sum ``gam + off`` by the two hypotheses' posterior (:func:`grade_force`).
+    The ceiling (:func:`_lock`) reads the tyres' force as ``M ((ax - offset) c - off)``, the
+    force the row's own grade needs for the sensor's reading: with another offset than the
+    row's, a ceiling on an icy road would not be the friction the row's forces explain."""
+    if a.loads and not loaded:
+        return _split_offset(a, gam + off)
+    return offset_taken(a, off)
 
 
 def flat_posterior(a: AidParams, x: float) -> float:
