@@ -186,7 +186,7 @@ class AidState:
         share_lp: float = math.nan, ax_lp: float = 0.0, confirm: float = 0.0,
         held: float = 0.0, kin_v: float = 0.0, kin_sum: float = 0.0, k_vv: float = 0.0,
         k_vs: float = 0.0, k_ss: float = 0.0, kin_sum0: float = math.nan,
-        t_run: float = math.nan, loaded: bool = False, off_l: float = 0.0,
+        t_run: float = math.nan, loaded: bool = False, off_l: float = 0.0, taken: float = 0.0,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive: the chassis row takes it
@@ -251,6 +251,11 @@ class AidState:
         #: (0: not yet): what the force balance reads the accelerometer with, a constant
         #: between the loads' measurements, as a calibrated offset is
         self.off_l = off_l
+        #: the offset [m/s^2] the chassis row takes from ``gam`` and ``off`` (:func:`row_offset`:
+        #: before the loads, the start's split by the two hypotheses' posterior), once per step:
+        #: what the row's grade (:func:`grade_force`) and the balance's level read (0 at the
+        #: start, the split of a zero sum)
+        self.taken = taken
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
@@ -389,11 +394,20 @@ def aided_step(
     # mode's low-pass would let a faulty sensor set a ceiling first; a sound one that trips
     # it (the pitch mode's transients) costs only a ceiling, not the sensor
     doubt = doubt or contra or _contradicted(ax, c, fs, share_ref, ax_ref, False)
+    # the offset the chassis row takes (:func:`row_offset`): the posterior's ``erf`` and ``exp``
+    # run again only where the step has moved what it is of (the sum, or the offset alone)
+    split = a.loads and not s.loaded
+    x_tk = s.gam + s.off if split else s.off
+    taken = s.taken
     if a.lock_time > 0.0:
         if doubt or share_ref != share_ref:
             cap = math.inf
         elif av > a.min_speed:
-            cap = _lock(m, a, cap, h, ax, c, row_offset(a, loaded, gam, off), v, wr, fz, scale)
+            now = a.loads and not loaded
+            x = gam + off if now else off
+            if x != x_tk or now != split:
+                split, x_tk, taken = now, x, row_offset(a, loaded, gam, off)
+            cap = _lock(m, a, cap, h, ax, c, taken, v, wr, fz, scale)
     # the offset the balance reads the accelerometer with: the one the loads, or the balance
     # itself while coasting, last measured (0 without the loads: the filter's offset may then
     # be grade, the start's sum), held between their measurements: a moving one would put the
@@ -424,6 +438,10 @@ def aided_step(
             elif w > share:
                 share += h / (WITNESS_HOLD + h) * (w - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
+    now = a.loads and not loaded
+    x = gam + off if now else off
+    if x != x_tk or now != split:
+        taken = row_offset(a, loaded, gam, off)
     kin_sum0 = s.kin_sum0
     if kin_sum0 != kin_sum0 and age >= 2.0 * a.grade_settle:
         kin_sum0 = kin_sum
@@ -431,7 +449,7 @@ def aided_step(
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, off, pvb, pgb, pbb, s.t0,
                     share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp,
                     confirm, t - t_ref, kin_v, kin_sum, k_vv, k_vs, k_ss, kin_sum0, t_run,
-                    loaded, off_l)
+                    loaded, off_l, taken)
 
 
 def _balance(
@@ -679,8 +697,7 @@ def grade_force(a: AidParams, s: AidState) -> float:
     not at the bound's extreme."""
     gam = s.gam
     if a.loads and not s.loaded:
-        total = gam + s.off
-        return total - row_offset(a, False, gam, s.off)
+        return gam + s.off - s.taken
     band = a.grade_band
     if s.confirm > CONFIRM_TIME:
         band *= 1.0 - (s.confirm - CONFIRM_TIME) / RELEASE_TIME
@@ -688,7 +705,7 @@ def grade_force(a: AidParams, s: AidState) -> float:
             band += a.grade_rate * math.sqrt(s.held)
     elif _load_grade(a, s):
         band = 0.0
-    return gam - _bounded(gam, band) + s.off - offset_taken(a, s.off)
+    return gam - _bounded(gam, band) + s.off - s.taken
 
 
 def row_offset(a: AidParams, loaded: bool, gam: float, off: float) -> float:
@@ -929,6 +946,7 @@ def check_step(
             new.p_vb, new.p_gb, new.p_bb, new.t0, new.share_ref, new.ax_ref, True,
             kin_v=vx, kin_sum=new.kin_sum, k_vv=new.k_vv, k_vs=new.k_vs, k_ss=new.k_ss,
             kin_sum0=new.kin_sum0, loaded=new.loaded, off_l=new.off_l,
+            taken=row_offset(a, new.loaded, gam0, off0),
         )
         return AxCheck(True, math.inf, math.inf, shadow, gam0, off0, t_ref0, sum_lp)
     if not c.fault:

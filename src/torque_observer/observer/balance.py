@@ -199,7 +199,8 @@ def level(
     if top >= ap.max_slip or force <= MIN_FORCE * m.mass * G:
         return scale
     c = 1.0 / (1.0 + m.pitch_gain)
-    off = _bounded(a.off_l * c, ap.offset_sigma) if a.loaded else offset_taken(ap, a.off)
+    off = (_bounded(a.off_l * c, ap.offset_sigma) if a.loaded
+           else offset_taken(ap, a.off) if ap.loads else a.taken)
     meas = m.mass * ((ax - ap.offset) * c - off) + m.drag_k * v * av
     sv = math.sqrt(max(a.p_gg + 2.0 * a.p_gb + a.p_bb, 0.0)) * a.held + ap.reference_noise
     err = ((dtotal if dtotal >= 0.0 else -dtotal) * sv + m.mass * ap.accel_noise) / force
