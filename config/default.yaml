@@ -25,6 +25,7 @@ observer:
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer
   smoothing: 0.05           # s, output smoother time constant (0 = off, as the seed; docs/results.md)
   smoothing_band: 20.0      # N m, the smoothed torque stays within this of the observer's own
+  flat_prior: 0.999         # -, with the accelerometer: the prior probability (0..1, exclusive) that a cold start's road is flat, its sum of grade and offset the offset within accel_offset_sigma, against a grade; splits that sum until the loads (static_load) have measured the offset (docs/design.md s.7, "The start's split without the level share")
   brake_balance: null       # optional: the car's brake balance, e.g. {front_share: 0.70, sigma: 0.02, max_decel: 4.0, time: 0.2}: the front axle's share of the brake torque at equal line pressure (2 x front gain / (2 x front + 2 x rear), N m/bar per wheel), its 1 sigma, the deceleration [m/s^2] up to which it holds (EBD above), the axles' friction scales' time constant [s] (docs/design.md s.7)
   static_load: null         # optional: the car's level-road load share, e.g. {front_share: 0.60, sigma: 0.002, transfer: 0.21, transfer_sigma: 0.02}: the front axle's share of the four load sensors standing or cruising on a level road (as the car is loaded for the drive), its 1 sigma, the load transfer ratio CG height / wheelbase and its 1 sigma; with the accelerometer the loads then measure its offset, so a grade present from the start is told from it (docs/design.md s.7, "The loads' offset")
 

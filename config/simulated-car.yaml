@@ -33,6 +33,7 @@ observer:
   max_gap: 0.5              # s, longer sample gaps re-initialise the observer
   smoothing: 0.05           # s, output smoother time constant (0 = off; docs/results.md)
   smoothing_band: 20.0      # N m, the smoothed torque stays within this of the observer's own
+  flat_prior: 0.999         # -, with the accelerometer: the prior probability (0..1, exclusive) that a cold start's road is flat, its sum of grade and offset the offset within accel_offset_sigma, against a grade; splits that sum until the loads (static_load) have measured the offset (docs/design.md s.7, "The start's split without the level share")
 
 plausibility:               # every wheel-speed and load sample is checked before the observer sees it (docs/daemon.md)
   enabled: true             # false: no physical checks (SNA raw values and classic/FD mismatches are still dropped)

@@ -131,3 +131,19 @@ def test_the_simulated_car_is_the_default_car_with_the_calibration_and_tuning():
     assert sim.observer.smoothing == tun["observer"]["smoothing"] > 0
     assert sim.observer.smoothing_band == tun["observer"]["smoothing_band"]
     assert sim.vehicle.mass == base.vehicle.mass and sim.can == base.can
+
+
+def test_the_flat_prior_is_a_probability_named_by_its_key():
+    """``observer.flat_prior`` (the start's split, :func:`.observer.aided.flat_posterior`):
+    the filter's default when not given, taken when given, refused outside (0, 1) with its key
+    path."""
+    from torque_observer.observer.params import AidParams
+
+    assert load_config(DEFAULT_CONFIG).observer_params().aid.flat_prior == AidParams().flat_prior
+    tree = default_tree()
+    tree["observer"]["flat_prior"] = 0.95
+    assert parse_config(tree, "test.yaml").observer_params().aid.flat_prior == 0.95
+    for bad, says in ((1.0, "must be < 1"), (0, "must be > 0"), ("high", "number")):
+        tree["observer"]["flat_prior"] = bad
+        errs = errors_of(tree)
+        assert list(errs) == ["observer.flat_prior"] and says in errs["observer.flat_prior"]

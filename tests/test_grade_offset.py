@@ -256,3 +256,19 @@ def test_the_icy_ceiling_before_the_loads_takes_the_chassis_rows_offset(grade, o
     k = a.offset_sigma ** 2 / 3.0 / (a.grade_prior ** 2 + a.grade_band ** 2)
     miss = (0.0 if grade == 0.0 else k * total) / G
     assert _icy_lock(a, s, grade, off, mu) == pytest.approx(mu, abs=miss + 0.003)
+
+
+def test_the_flat_prior_decides_how_much_of_a_start_within_the_bound_is_offset():
+    """A flat road, the sensor's offset 0.25 m/s^2 within its bound: with the default prior
+    (``observer.flat_prior``, 0.999) the start's sum stays offset and the chassis row's grade is
+    the truth's 0; with an even prior (0.5) the grade hypothesis takes its posterior share of
+    the sum (0.3 of it here), a grade the road does not have."""
+    truth = 0.0
+    rows = {}
+    for prior in (0.999, 0.5):
+        a = AidParams(flat_prior=prior)
+        s = drive(a, lambda t: truth, lambda t: 0.25, 5.0)[-1][1]
+        assert s.off == pytest.approx(0.25 / 1.03, abs=0.01)
+        rows[prior] = grade_force(a, s)
+    assert rows[0.999] == pytest.approx(g_sin(truth), abs=0.005)
+    assert rows[0.5] - g_sin(truth) > 0.05

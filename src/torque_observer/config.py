@@ -163,6 +163,9 @@ class ObserverConfig:
     accel_offset_sigma: float = 0.3  #: [m/s^2] its uncertainty (0.3: uncalibrated, the spec)
     accel_noise: float = 0.05  #: [m/s^2] its white noise (1 sigma)
     grade_rate: float = 0.05  #: [m/s^2 / sqrt(s)] how fast g sin(grade) may change (random walk)
+    #: [-] the prior probability that a cold start's road is flat, against a grade, that splits
+    #: the start's sum of grade and offset (:func:`.observer.aided.flat_posterior`)
+    flat_prior: float = 0.999
     #: [s] time constant of the friction ceiling a wheel lock proves with the accelerometer
     #: (docs/design.md s.7); 0: off
     lock_time: float = 0.1
@@ -281,6 +284,7 @@ class Config:
                 enabled=o.aiding, offset=o.accel_offset, offset_sigma=o.accel_offset_sigma,
                 accel_noise=o.accel_noise,
                 grade_rate=o.grade_rate,
+                flat_prior=o.flat_prior,
                 lock_time=o.lock_time,
                 **({} if o.static_load is None else dict(
                     static_share=o.static_load.front_share,
@@ -464,6 +468,7 @@ def _read_observer(r: Reader) -> ObserverConfig:
         accel_offset_sigma=r.number("accel_offset_sigma", d.accel_offset_sigma, ge=0, le=5),
         accel_noise=r.number("accel_noise", d.accel_noise, gt=0, le=5),
         grade_rate=r.number("grade_rate", d.grade_rate, ge=0, le=10),
+        flat_prior=r.number("flat_prior", d.flat_prior, gt=0, lt=1),
         lock_time=r.number("lock_time", d.lock_time, ge=0, le=3600),
         wheel_speed_timing=_read_wheel_speed_timing(r.sub("wheel_speed_timing")),
         brake_balance=(_read_brake_balance(balance)

@@ -160,16 +160,6 @@ CONFIRM_TIME: Final = 0.75
 #: ... and then the band is released over this time [s] (no step in the chassis row's grade);
 #: it comes back as fast once the condition fails.
 RELEASE_TIME: Final = 0.5
-#: Without the car's level load share, the prior probability [-] that the road of a cold start
-#: is flat (its sum of grade and offset the offset within ``offset_sigma``, plus the flat road's
-#: wander ``grade_band``) against a grade of 1 sigma ``grade_prior`` (:func:`offset_taken`):
-#: most starts are on the flat, and a flat start's sum within the bound must stay offset. The
-#: grade the row takes from a sum within the bound is the grade hypothesis' share of it, ``1 -
-#: FLAT_PRIOR`` times a few: 0.95 moved the flat twins' fronts by up to 0.04 % of peak, 0.99 the
-#: icy road's rears by 0.03, 0.999 nothing beyond 0.01 (docs/results.md, "The offset's split
-#: without the level share"). The row's grade from the sum then: ~0 up to 0.3 (2e-4), 0.05 at
-#: 0.35, 0.10 at 0.4, 0.20 at 0.45, 0.43 at 0.5, beyond 0.55 the sum less 0.08 of it.
-FLAT_PRIOR: Final = 0.999
 
 
 @final
@@ -727,7 +717,8 @@ def flat_posterior(a: AidParams, x: float) -> float:
     grade and offset (the filter's offset, or with the share the sum), is a flat road's (project;
     docs/design.md s.7, "The start's split without the level share").
 
-    Two hypotheses, :data:`FLAT_PRIOR` for the first: the flat road, the offset uniform within
+    Two hypotheses, ``flat_prior`` for the first (``observer.flat_prior``): the flat road, the
+    offset uniform within
     its bound ``b = offset_sigma`` (the sensor's spec) plus the sum's wander ``w = grade_band``;
     or a grade, the sum normal with the start's prior ``grade_prior`` (grade and offset
     together) and the same wander."""
@@ -736,8 +727,8 @@ def flat_posterior(a: AidParams, x: float) -> float:
     flat = 0.25 * (math.erf((x + b) / r) - math.erf((x - b) / r)) / b
     sd = math.sqrt(a.grade_prior * a.grade_prior + w * w)
     graded = math.exp(-0.5 * x * x / (sd * sd)) / (math.sqrt(2.0 * math.pi) * sd)
-    p0 = FLAT_PRIOR * flat
-    den = p0 + (1.0 - FLAT_PRIOR) * graded
+    p0 = a.flat_prior * flat
+    den = p0 + (1.0 - a.flat_prior) * graded
     return p0 / den if den > 0.0 else 0.0
 
 

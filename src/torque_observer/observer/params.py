@@ -91,6 +91,18 @@ class AidParams:
     grade_settle: float = 1.0
     #: [m/s^2] the chassis row takes the grade's change beyond this (:func:`.aided.grade_force`)
     grade_band: float = 0.05
+    #: [-] without the car's level load share (with it, before the loads have measured the
+    #: offset), the prior probability that the road of a cold start is flat (its sum of grade
+    #: and offset the offset within ``offset_sigma``, plus the flat road's wander
+    #: ``grade_band``) against a grade of 1 sigma ``grade_prior`` (:func:`.aided.flat_posterior`):
+    #: most starts are on the flat, and a flat start's sum within the bound must stay offset.
+    #: The grade the row takes from a sum within the bound is the grade hypothesis' share of
+    #: it, ``1 - flat_prior`` times a few: 0.95 moved the flat twins' fronts by up to 0.04 % of
+    #: peak, 0.99 the icy road's rears by 0.03, 0.999 nothing beyond 0.01 (docs/results.md,
+    #: "The offset's split without the level share"). The row's grade from the sum then: ~0 up
+    #: to 0.3 (2e-4), 0.05 at 0.35, 0.10 at 0.4, 0.20 at 0.45, 0.43 at 0.5, beyond 0.55 the sum
+    #: less 0.08 of it.
+    flat_prior: float = 0.999
     law_error: float = 0.05  #: the law's error in the force balance, share of the forces
     force_noise: float = 150.0  #: [N] the force balance's noise besides ax (wheel-speed noise)
     min_speed: float = 2.0  #: [m/s] the force balance is used above this speed ...
