@@ -187,3 +187,41 @@ def test_without_the_accelerometer_the_known_split_takes_the_drivens_law_off_the
     _, m = run("worn-front-drive", *NO_AX)
     assert max(m.beyond_2sigma) <= 5.0, m.beyond_2sigma
     assert 1.0 / 3.0 <= m.sigma_ratio[1] <= 3.0, m.sigma_ratio
+
+
+@pytest.mark.parametrize("off", [0.25, -0.25])
+def test_the_level_before_the_loads_reads_the_sensor_with_the_chassis_rows_offset(off):
+    """With the car's level load share, before the loads have measured the offset, the level of
+    the two scales (:func:`.observer.balance.level`) reads the measured total with the offset
+    the chassis row takes (:func:`.observer.aided.row_offset`, the start's split of the sum),
+    as the row and the friction ceiling do. The truth: a level road, a braking at the law's own
+    forces at the calibrated scales, the sensor's offset ``off`` within its bound, the sum the
+    filter learnt from the references that offset; the witness then says the scales are right,
+    and they stay at 1 over 50 samples. With the filter's own offset within its bound (here 0.2
+    of the sum, the covariances' share) the level missed the offset's other 0.8, 0.19 m/s^2 of a
+    4.6 m/s^2 braking (4.2 %, beyond the witness's own error of 3.3 % at 40 m/s), and the
+    scales fell or rose by 0.8 %."""
+    from torque_observer.model import G
+    from torque_observer.observer.aided import AidState, _law, row_offset
+    from torque_observer.observer.balance import level
+
+    p = load_config(CAR, [OVERLAYS / "accelerometer.yaml", OVERLAYS / "friction.yaml",
+                          OVERLAYS / "brake-balance-calibrated.yaml",
+                          OVERLAYS / "static-load-calibrated.yaml"]).observer_params()
+    m, ap = p.vehicle, p.aid
+    assert ap.loads
+    v = 40.0
+    fz = (4300.0, 4300.0, 2600.0, 2600.0)
+    wr = (v * 0.97, v * 0.97, v * 0.985, v * 0.985)  # braking, within max_slip
+    total = _law(m, v, wr, fz, (1.0, 1.0), math.inf)[0]
+    assert total < -0.3 * m.mass * G
+    c = 1.0 / (1.0 + m.pitch_gain)
+    ax = (total - m.drag_k * v * v) / m.mass / c + ap.offset + off  # the truth's tyres + offset
+    s_off = off * c  # the filter's sum: the offset (a level road)
+    gam, o = 0.8 * s_off, 0.2 * s_off  # split by the covariances, the loads not yet in
+    a = AidState(v, gam, 0.01, 0.0, 1e-4, 0.0, v_kin=v, off=o, held=0.5,
+                 share_ref=0.6, loaded=False, taken=row_offset(ap, False, gam, o))
+    scale = (1.0, 1.0)
+    for _ in range(50):
+        scale = level(p, a, ax, wr, wr, fz, scale, 0.01)
+    assert scale == pytest.approx((1.0, 1.0), abs=0.002)

@@ -41,7 +41,7 @@ import math
 from typing import Final
 
 from ..model import G
-from .aided import AidState, _bounded, _law, offset_taken
+from .aided import AidState, _bounded, _law
 from .params import Floats, Params
 from .state import State
 
@@ -181,7 +181,8 @@ def level(
     total there (the speed's sigma since the reference, the grade's and offset's over the time
     plus the reference's noise, through the law's slope; the accelerometer's noise) within
     :data:`LEVEL_ERROR` of the total. Then the miss of the measured total ``M ax`` (less the
-    filter's offset within its bound) against the law's total at ``a.v_kin``, as a share of
+    offset the chassis row takes, :func:`.aided.row_offset`, or the loads' measured one within
+    its bound) against the law's total at ``a.v_kin``, as a share of
     the law's, beyond that error, moves both scales by the same factor with :data:`LEVEL_TIME`.
     Bounded like the balance's scales; they hold when the condition fails."""
     m = p.vehicle
@@ -199,8 +200,7 @@ def level(
     if top >= ap.max_slip or force <= MIN_FORCE * m.mass * G:
         return scale
     c = 1.0 / (1.0 + m.pitch_gain)
-    off = (_bounded(a.off_l * c, ap.offset_sigma) if a.loaded
-           else offset_taken(ap, a.off) if ap.loads else a.taken)
+    off = _bounded(a.off_l * c, ap.offset_sigma) if a.loaded else a.taken
     meas = m.mass * ((ax - ap.offset) * c - off) + m.drag_k * v * av
     sv = math.sqrt(max(a.p_gg + 2.0 * a.p_gb + a.p_bb, 0.0)) * a.held + ap.reference_noise
     err = ((dtotal if dtotal >= 0.0 else -dtotal) * sv + m.mass * ap.accel_noise) / force
