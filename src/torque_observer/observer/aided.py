@@ -160,16 +160,6 @@ CONFIRM_TIME: Final = 0.75
 #: ... and then the band is released over this time [s] (no step in the chassis row's grade);
 #: it comes back as fast once the condition fails.
 RELEASE_TIME: Final = 0.5
-#: Without the car's level load share, the prior probability [-] that the road of a cold start
-#: is flat (its sum of grade and offset the offset within ``offset_sigma``, plus the flat road's
-#: wander ``grade_band``) against a grade of 1 sigma ``grade_prior`` (:func:`offset_taken`):
-#: most starts are on the flat, and a flat start's sum within the bound must stay offset. The
-#: grade the row takes from a sum within the bound is the grade hypothesis' share of it, ``1 -
-#: FLAT_PRIOR`` times a few: 0.95 moved the flat twins' fronts by up to 0.04 % of peak, 0.99 the
-#: icy road's rears by 0.03, 0.999 nothing beyond 0.01 (docs/results.md, "The offset's split
-#: without the level share"). The row's grade from the sum then: ~0 up to 0.3 (2e-4), 0.05 at
-#: 0.35, 0.10 at 0.4, 0.20 at 0.45, 0.43 at 0.5, beyond 0.55 the sum less 0.08 of it.
-FLAT_PRIOR: Final = 0.999
 
 
 @final
@@ -186,7 +176,7 @@ class AidState:
         share_lp: float = math.nan, ax_lp: float = 0.0, confirm: float = 0.0,
         held: float = 0.0, kin_v: float = 0.0, kin_sum: float = 0.0, k_vv: float = 0.0,
         k_vs: float = 0.0, k_ss: float = 0.0, kin_sum0: float = math.nan,
-        t_run: float = math.nan, loaded: bool = False, off_l: float = 0.0,
+        t_run: float = math.nan, loaded: bool = False, off_l: float = 0.0, taken: float = 0.0,
     ) -> None:
         self.vx = vx  #: speed [m/s]: the estimate's speed
         self.gam = gam  #: g sin(grade) [m/s^2], uphill positive: the chassis row takes it
@@ -251,6 +241,11 @@ class AidState:
         #: (0: not yet): what the force balance reads the accelerometer with, a constant
         #: between the loads' measurements, as a calibrated offset is
         self.off_l = off_l
+        #: the offset [m/s^2] the chassis row takes from ``gam`` and ``off`` (:func:`row_offset`:
+        #: before the loads, the start's split by the two hypotheses' posterior), once per step:
+        #: what the row's grade (:func:`grade_force`) and the balance's level read (0 at the
+        #: start, the split of a zero sum)
+        self.taken = taken
 
 
 def start(a: AidParams, vx: float, t: float) -> AidState:
@@ -389,11 +384,20 @@ def aided_step(
     # mode's low-pass would let a faulty sensor set a ceiling first; a sound one that trips
     # it (the pitch mode's transients) costs only a ceiling, not the sensor
     doubt = doubt or contra or _contradicted(ax, c, fs, share_ref, ax_ref, False)
+    # the offset the chassis row takes (:func:`row_offset`): the posterior's ``erf`` and ``exp``
+    # run again only where the step has moved what it is of (the sum, or the offset alone)
+    split = a.loads and not s.loaded
+    x_tk = s.gam + s.off if split else s.off
+    taken = s.taken
     if a.lock_time > 0.0:
         if doubt or share_ref != share_ref:
             cap = math.inf
         elif av > a.min_speed:
-            cap = _lock(m, a, cap, h, ax, c, offset_taken(a, off), v, wr, fz, scale)
+            now = a.loads and not loaded
+            x = gam + off if now else off
+            if x != x_tk or now != split:
+                split, x_tk, taken = now, x, row_offset(a, loaded, gam, off)
+            cap = _lock(m, a, cap, h, ax, c, taken, v, wr, fz, scale)
     # the offset the balance reads the accelerometer with: the one the loads, or the balance
     # itself while coasting, last measured (0 without the loads: the filter's offset may then
     # be grade, the start's sum), held between their measurements: a moving one would put the
@@ -424,6 +428,10 @@ def aided_step(
             elif w > share:
                 share += h / (WITNESS_HOLD + h) * (w - share)
     gam = -GAM_MAX if gam < -GAM_MAX else GAM_MAX if gam > GAM_MAX else gam
+    now = a.loads and not loaded
+    x = gam + off if now else off
+    if x != x_tk or now != split:
+        taken = row_offset(a, loaded, gam, off)
     kin_sum0 = s.kin_sum0
     if kin_sum0 != kin_sum0 and age >= 2.0 * a.grade_settle:
         kin_sum0 = kin_sum
@@ -431,7 +439,7 @@ def aided_step(
     return AidState(v, gam, pvv, pvg, pgg, t_ref, v_kin, share, cap, off, pvb, pgb, pbb, s.t0,
                     share_ref, ax_ref, doubt, innov_ref, innov_sd, contra, share_lp, ax_lp,
                     confirm, t - t_ref, kin_v, kin_sum, k_vv, k_vs, k_ss, kin_sum0, t_run,
-                    loaded, off_l)
+                    loaded, off_l, taken)
 
 
 def _balance(
@@ -554,7 +562,7 @@ def _lock(
     ``|F| / sum Fz`` is that peak (a little under it); with only some sliding it is less than
     the peak, so it sets a first ceiling or raises one, never lowers it (the spin-up after a
     release would). ``F = M ((ax - offset) c - off) + F_aero``, ``off`` the part of the
-    filter's ``gam + off`` the chassis row does not take as grade (:func:`grade_force`): the
+    filter's ``gam + off`` the chassis row does not take as grade (:func:`row_offset`): the
     offset's error would otherwise be half of an icy road's force. The ceiling follows it with
     ``lock_time`` and holds otherwise; it is dropped (inf) when the measured mean friction
     passes :data:`LOCK_RELEASE` times the ceiling plus the accelerometer's noise and offset
@@ -679,8 +687,7 @@ def grade_force(a: AidParams, s: AidState) -> float:
     not at the bound's extreme."""
     gam = s.gam
     if a.loads and not s.loaded:
-        total = gam + s.off
-        return total - _split_offset(a, total)
+        return gam + s.off - s.taken
     band = a.grade_band
     if s.confirm > CONFIRM_TIME:
         band *= 1.0 - (s.confirm - CONFIRM_TIME) / RELEASE_TIME
@@ -688,7 +695,20 @@ def grade_force(a: AidParams, s: AidState) -> float:
             band += a.grade_rate * math.sqrt(s.held)
     elif _load_grade(a, s):
         band = 0.0
-    return gam - _bounded(gam, band) + s.off - offset_taken(a, s.off)
+    return gam - _bounded(gam, band) + s.off - s.taken
+
+
+def row_offset(a: AidParams, loaded: bool, gam: float, off: float) -> float:
+    """The accelerometer's offset [m/s^2] the chassis row and the friction ceiling take from the
+    filter's grade ``gam`` and offset ``off`` (project): :func:`offset_taken` of ``off``; with
+    the car's level load share before the loads have measured the offset (``loaded`` false)
+    the split of the sum ``gam + off`` by the two hypotheses' posterior (:func:`grade_force`).
+    The ceiling (:func:`_lock`) reads the tyres' force as ``M ((ax - offset) c - off)``, the
+    force the row's own grade needs for the sensor's reading: with another offset than the
+    row's, a ceiling on an icy road would not be the friction the row's forces explain."""
+    if a.loads and not loaded:
+        return _split_offset(a, gam + off)
+    return offset_taken(a, off)
 
 
 def flat_posterior(a: AidParams, x: float) -> float:
@@ -697,7 +717,8 @@ def flat_posterior(a: AidParams, x: float) -> float:
     grade and offset (the filter's offset, or with the share the sum), is a flat road's (project;
     docs/design.md s.7, "The start's split without the level share").
 
-    Two hypotheses, :data:`FLAT_PRIOR` for the first: the flat road, the offset uniform within
+    Two hypotheses, ``flat_prior`` for the first (``observer.flat_prior``): the flat road, the
+    offset uniform within
     its bound ``b = offset_sigma`` (the sensor's spec) plus the sum's wander ``w = grade_band``;
     or a grade, the sum normal with the start's prior ``grade_prior`` (grade and offset
     together) and the same wander."""
@@ -706,8 +727,8 @@ def flat_posterior(a: AidParams, x: float) -> float:
     flat = 0.25 * (math.erf((x + b) / r) - math.erf((x - b) / r)) / b
     sd = math.sqrt(a.grade_prior * a.grade_prior + w * w)
     graded = math.exp(-0.5 * x * x / (sd * sd)) / (math.sqrt(2.0 * math.pi) * sd)
-    p0 = FLAT_PRIOR * flat
-    den = p0 + (1.0 - FLAT_PRIOR) * graded
+    p0 = a.flat_prior * flat
+    den = p0 + (1.0 - a.flat_prior) * graded
     return p0 / den if den > 0.0 else 0.0
 
 
@@ -916,6 +937,7 @@ def check_step(
             new.p_vb, new.p_gb, new.p_bb, new.t0, new.share_ref, new.ax_ref, True,
             kin_v=vx, kin_sum=new.kin_sum, k_vv=new.k_vv, k_vs=new.k_vs, k_ss=new.k_ss,
             kin_sum0=new.kin_sum0, loaded=new.loaded, off_l=new.off_l,
+            taken=row_offset(a, new.loaded, gam0, off0),
         )
         return AxCheck(True, math.inf, math.inf, shadow, gam0, off0, t_ref0, sum_lp)
     if not c.fault:
