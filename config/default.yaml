@@ -8,6 +8,7 @@ vehicle:
   drag_area: 0.65           # m^2, Cd*A (0 = neglect drag, as the seed does)
   air_density: 1.2          # kg/m^3
   rolling_resistance: 0.012 # f_r (0 = neglect, as the seed does)
+  mass_from_loads: 5.0      # s, time constant of the mass read from the loads' sum (0 = mass as set)
 
 tire:
   surface: dry_asphalt      # a preset, or c1/c2/c3, or front: {...} and rear: {...}

@@ -46,6 +46,9 @@ class VehicleConfig:
     #: the body's pitch per g of longitudinal specific force [deg/g] (nose down in braking);
     #: only the accelerometer aiding uses it (docs/design.md s.6); 0: not known
     pitch_gradient: float = 0.0
+    #: time constant [s] of the mass the observer reads from the wheel loads' sum (docs/design.md
+    #: s.7, "The mass from the loads"); 0: the configured mass always
+    mass_from_loads: float = 0.0
 
     @property
     def driven(self) -> tuple[bool, bool, bool, bool]:
@@ -264,6 +267,7 @@ class Config:
                 drag_k=0.5 * v.air_density * v.drag_area,
                 f_r=v.rolling_resistance,
                 pitch_gain=math.radians(v.pitch_gradient),
+                mass_time=v.mass_from_loads,
             ),
             drivetrain=DrivetrainParams(
                 driven=tuple(bool(x) for x in d),
@@ -317,6 +321,7 @@ def _read_vehicle(r: Reader) -> VehicleConfig:
         rolling_resistance=r.number("rolling_resistance", 0.0, ge=0, le=0.2),
         rolling_radius_factor=r.number("rolling_radius_factor", 0.28, ge=0, le=1),
         pitch_gradient=r.number("pitch_gradient", 0.0, ge=0, le=10),
+        mass_from_loads=r.number("mass_from_loads", 0.0, ge=0, le=600),
     )
     r.finish()
     return v

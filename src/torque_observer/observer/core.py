@@ -27,9 +27,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Protocol, SupportsFloat
 
-from ..model import loaded_radius, reading_lag, rolling_moment, rolling_radius
+from ..model import G, loaded_radius, reading_lag, rolling_moment, rolling_radius
 from .aided import (
     CHECK_OK,
     AidState,
@@ -343,6 +344,17 @@ def _check4(name: str, values: Sequence[float]) -> Floats:
     return (a, b, c, d)
 
 
+#: The mass read from the loads is bounded to this share of the configured mass [-]
+#: (:meth:`Observer._read_mass`): an empty car is not lighter than ~0.7 of one with a driver,
+#: nor a loaded passenger car heavier than ~1.6.
+MASS_LOW = 0.7
+MASS_HIGH = 1.6
+#: The parameters take the mass read when it has moved this share of the configured mass [-]
+#: from the mass they hold (2 %: 28 kg on 1400, a third of a passenger). Smaller steps follow
+#: the body's heave after each brake onset and the grade's cos (docs/design.md s.7).
+MASS_STEP = 0.02
+
+
 class ParamsSource(Protocol):
     """Anything that gives the observer its parameters (``Config`` does)."""
 
@@ -362,6 +374,10 @@ class Observer:
 
     def __init__(self, params: Params | ParamsSource) -> None:
         self.params: Params = params if isinstance(params, Params) else params.observer_params()
+        #: the parameters as configured (``params`` holds the mass read from the loads)
+        self.configured: Params = self.params
+        #: the mass read from the loads [kg] (< 0: none yet)
+        self.mass_read = -1.0
         self.state: State | None = None
         self.resets = 0
         self._last: Estimate | None = None
@@ -369,11 +385,36 @@ class Observer:
         self._conf: ConfState | None = None
 
     def reset(self) -> None:
-        """Forget the state; the next update initialises from its measurement."""
+        """Forget the state (and the mass read); the next update initialises from its
+        measurement."""
         self.state = None
+        self.params = self.configured
+        self.mass_read = -1.0
         self._last = None
         self._smoothed = None
         self._conf = None
+
+    def _read_mass(self, t: float, fz: tuple[float, ...]) -> None:
+        """The car's mass from the wheel loads' sum, ``sum Fz = M g cos(grade)`` plus the body's
+        heave (docs/design.md s.7, "The mass from the loads"): ``sum Fz / g`` from the first
+        sample, low-passed with ``mass_time``, bounded, and taken into ``params`` when it has
+        moved ``MASS_STEP`` of the configured mass from the mass they hold. The grade is not
+        divided out (an 8 % grade reads 0.3 % light; the grade estimate, up to 0.5 g, would
+        cost more where it is wrong than it gains)."""
+        c = self.configured
+        m0 = c.vehicle.mass
+        meas = (fz[0] + fz[1] + fz[2] + fz[3]) / G
+        s = self.state
+        if self.mass_read < 0.0 or s is None:
+            m = meas if self.mass_read < 0.0 else self.mass_read
+        else:
+            k = (t - s.t) / c.vehicle.mass_time
+            m = self.mass_read + (k if k < 1.0 else 1.0) * (meas - self.mass_read)
+        m = min(max(m, MASS_LOW * m0), MASS_HIGH * m0)
+        self.mass_read = m
+        held = self.params.vehicle.mass
+        if (m - held if m >= held else held - m) > MASS_STEP * m0:
+            self.params = replace(c, vehicle=replace(c.vehicle, mass=m))
 
     @property
     def estimate(self) -> Estimate | None:
@@ -417,9 +458,12 @@ class Observer:
     ) -> Estimate:
         om = _check4("omega", omega)
         fz = _check4("load", load)
-        p, s = self.params, self.state
+        s = self.state
         if s is not None and self._last is not None and t <= s.t:
             return self._last
+        if self.configured.vehicle.mass_time > 0.0:
+            self._read_mass(t, fz)
+        p = self.params
         if s is None:
             s, reset, free = initial_state(p, t, om, fz, ax), True, NONE_FREE
         elif t - s.t > p.max_gap:

@@ -36,6 +36,9 @@ class VehicleParams:
     #: g x the body's pitch per specific force [-]: the accelerometer reads (1 + pitch_gain) x
     #: the specific force along the road (docs/design.md s.6; from the pitch gradient in deg/g)
     pitch_gain: float = 0.0
+    #: Time constant [s] of the mass read from the wheel loads' sum (``Observer``; docs/design.md
+    #: s.7, "The mass from the loads"): 0 keeps ``mass`` as configured.
+    mass_time: float = 0.0
 
 
 @dataclass(frozen=True)
