@@ -18,16 +18,36 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from torque_observer.calibrate import read_log_inputs, read_truth_csv, reading_lags, samples_from
+import numpy as np
+
+from torque_observer.calibrate import (
+    Samples,
+    read_log_inputs,
+    read_truth_csv,
+    reading_lags,
+    samples_from,
+)
 from torque_observer.calibrate_static import fit_static_load
-from torque_observer.config import DEFAULT_CONFIG, load_config
+from torque_observer.config import DEFAULT_CONFIG, Config, load_config
 from torque_observer.errors import CalibrationError
-from torque_observer.inject import generate, write_log, write_truth_csv
+from torque_observer.inject import Traffic, generate, write_log, write_truth_csv
 from torque_observer.sim import load_scenario
 
 RUNS = [("brake-release", None), ("brake-release", 7), ("brake-release", 21),
         ("nominal-braking", None), ("low-speed-stop", None), ("full-acceleration", None),
         ("wet-mixed-drive", None), ("uphill-stop", None)]
+
+
+def run_samples(cfg: Config, traffic: Traffic, tmp: Path, name: str) -> tuple[
+        Samples, dict[str, np.ndarray]]:
+    """A scenario's ``traffic`` through a log and a truth CSV in ``tmp`` (as ``calibrate`` reads
+    them): the calibration's samples of it, with the readings' lag of ``cfg``, and the truth."""
+    log, csv = tmp / f"{name}.log", tmp / f"{name}.csv"
+    write_log(traffic, log)
+    write_truth_csv(traffic, csv)
+    t, omega, load = read_log_inputs(cfg, log)
+    truth = read_truth_csv(csv)
+    return samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega)), truth
 
 
 def main() -> None:
@@ -38,13 +58,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name, seed in RUNS:
             sc = load_scenario(name, None if seed is None else {"seed": seed})
-            traffic = generate(sc)
-            log, csv = Path(tmp) / f"{name}.log", Path(tmp) / f"{name}.csv"
-            write_log(traffic, log)
-            write_truth_csv(traffic, csv)
-            t, omega, load = read_log_inputs(cfg, log)
-            truth = read_truth_csv(csv)
-            s = samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega))
+            s, truth = run_samples(cfg, generate(sc), Path(tmp), name)
             ch = sc.vehicle.chassis
             ratio = ch.cg_height / ch.wheelbase
             try:

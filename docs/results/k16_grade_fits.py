@@ -15,6 +15,7 @@ the balance's against the scenario's brake gains.
 
 from __future__ import annotations
 
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -25,16 +26,15 @@ from torque_observer.calibrate import (
     AXLE_OF,
     Fit,
     fit,
-    read_log_inputs,
-    read_truth_csv,
-    reading_lags,
-    samples_from,
 )
 from torque_observer.calibrate_balance import fit_balance
 from torque_observer.config import DEFAULT_CONFIG, load_config
-from torque_observer.inject import generate, write_log, write_truth_csv
+from torque_observer.inject import generate
 from torque_observer.model import WHEELS, friction_array
 from torque_observer.sim import load_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from c15_static_load import run_samples
 
 RUNS = [(name, seed, over) for name, seed in (("uphill-stop", 7), ("downhill-stop", 8),
                                               ("uphill-stop", 11), ("downhill-stop", 11))
@@ -60,13 +60,7 @@ def main() -> None:
         rows: list[str] = []
         for name, seed, over in RUNS:
             sc = load_scenario(name, {"seed": seed, **(over or {})})
-            traffic = generate(sc)
-            log, csv = Path(tmp) / f"{name}.log", Path(tmp) / f"{name}.csv"
-            write_log(traffic, log)
-            write_truth_csv(traffic, csv)
-            t, omega, load = read_log_inputs(cfg, log)
-            truth = read_truth_csv(csv)
-            s = samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega))
+            s, truth = run_samples(cfg, generate(sc), Path(tmp), name)
             r = fit(s, cfg)
             tt = truth["time"]
             mu_true = np.column_stack([

@@ -22,18 +22,21 @@ tell a grade change from; the check does not read the accelerometer).
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from torque_observer.calibrate import read_log_inputs, read_truth_csv, reading_lags, samples_from
 from torque_observer.calibrate_static import fit_static_load
 from torque_observer.config import DEFAULT_CONFIG, load_config, parse_config
 from torque_observer.errors import CalibrationError
-from torque_observer.inject import generate, write_log, write_truth_csv
+from torque_observer.inject import generate
 from torque_observer.sim import load_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from c15_static_load import run_samples
 
 #: the level runs of docs/results/c15_static_load.py (the wet mixed drive's rise included)
 LEVEL = [("brake-release", None, None), ("brake-release", 7, None), ("brake-release", 21, None),
@@ -56,12 +59,7 @@ def row(cfg: Any, name: str, seed: int | None, over: dict[str, Any] | None, tmp:
         o["seed"] = seed
     sc = load_scenario(name, o or None)
     traffic = generate(sc)
-    log, csv = tmp / f"{name}.log", tmp / f"{name}.csv"
-    write_log(traffic, log)
-    write_truth_csv(traffic, csv)
-    t, omega, load = read_log_inputs(cfg, log)
-    truth = read_truth_csv(csv)
-    s = samples_from(t, omega, load, truth, lag=reading_lags(cfg, omega))
+    s, truth = run_samples(cfg, traffic, tmp, name)
     ch = sc.vehicle.chassis
     road = "" if over is None else f" grade {over['grade']}"
     try:
